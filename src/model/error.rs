@@ -1,0 +1,75 @@
+//! Errors of model files: every one names the file, and where it can the
+//! JSON path (`connections[3].stiffness.series[1]`) and what is wrong.
+
+use std::fmt;
+use std::path::PathBuf;
+
+/// One thing wrong with a model file, at a JSON path.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Problem {
+    /// JSON path of the offending value, e.g. `bodies[2].inertia`.
+    pub path: String,
+    /// What is wrong, lowercase.
+    pub message: String,
+}
+
+impl fmt::Display for Problem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.path.is_empty() {
+            write!(f, "{}", self.message)
+        } else {
+            write!(f, "{}: {}", self.path, self.message)
+        }
+    }
+}
+
+/// Why a model file could not be read, checked or written.
+#[derive(Debug, thiserror::Error)]
+pub enum ModelError {
+    /// The file could not be read or written.
+    #[error("cannot access `{path}`")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The text is not JSON, or a value has the wrong JSON type.
+    #[error("`{file}`: {path}{message} (line {line}, column {column})")]
+    Syntax {
+        /// File name as given by the user.
+        file: String,
+        /// JSON path reached when the error happened, with a trailing ": "
+        /// (empty at the top).
+        path: String,
+        /// serde's description.
+        message: String,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+    },
+    /// The file parsed but breaks rules of the format; all problems listed.
+    #[error("`{file}`: {} problem{} found:\n{}", problems.len(), if problems.len() == 1 { "" } else { "s" }, list(problems))]
+    Invalid {
+        /// File name as given by the user.
+        file: String,
+        /// Every problem found, in file order.
+        problems: Vec<Problem>,
+    },
+}
+
+fn list(problems: &[Problem]) -> String {
+    problems.iter().map(|p| format!("  {p}")).collect::<Vec<_>>().join("\n")
+}
+
+impl ModelError {
+    /// The problems of an `Invalid` error (empty for other kinds).
+    pub fn problems(&self) -> &[Problem] {
+        match self {
+            ModelError::Invalid { problems, .. } => problems,
+            _ => &[],
+        }
+    }
+}

@@ -1,0 +1,17 @@
+//! The system model: the `modescope-model/1` file format (spec §1), its
+//! checks, and the checked model the solver works on.
+
+mod error;
+mod io;
+mod parse_stiffness;
+mod raw;
+mod stiffness;
+mod types;
+mod validate;
+
+pub use error::{ModelError, Problem};
+pub use io::{load, parse, parse_floor_override, parse_raw, save, to_json, write_atomic, Loaded};
+pub use raw::{RawBody, RawConnection, RawFloor, RawModel, RawSurface, MODEL_FORMAT};
+pub use stiffness::{EffectiveStiffness, RigidKind, StiffnessForm};
+pub use types::{Body, BodyRef, Connection, Floor, Model, Surface, STANDARD_GRAVITY};
+pub use validate::validate;

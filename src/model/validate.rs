@@ -1,0 +1,296 @@
+//! From the file as written ([`RawModel`]) to a checked [`Model`]: every
+//! problem is collected with its JSON path before failing, and warnings are
+//! returned for what is legal but probably unintended.
+
+use std::collections::HashMap;
+
+use nalgebra::{Matrix3, Vector3};
+use serde_json::Value;
+
+use super::error::ModelError;
+use super::parse_stiffness::{kind_of, numbers, parse_form, parse_square, Problems};
+use super::raw::{RawModel, MODEL_FORMAT};
+use super::stiffness::StiffnessForm;
+use super::types::{Body, Connection, Floor, Model, Surface, STANDARD_GRAVITY};
+
+/// Checks a raw model. `file` names the file in messages.
+pub fn validate(raw: &RawModel, file: &str) -> Result<(Model, Vec<String>), ModelError> {
+    let mut out = Problems::default();
+    if raw.format != MODEL_FORMAT {
+        out.push("format", format!("expected \"{MODEL_FORMAT}\", found \"{}\"", raw.format));
+    }
+    let gravity = raw.gravity.unwrap_or(STANDARD_GRAVITY);
+    if gravity.iter().any(|g| !g.is_finite()) {
+        out.push("gravity", "gravity must be finite");
+    }
+    let bodies = check_bodies(raw, &mut out);
+    let names: HashMap<&str, usize> =
+        raw.bodies.iter().enumerate().map(|(i, b)| (b.name.as_str(), i)).collect();
+    let connections = check_connections(raw, &names, &mut out);
+    let floor = check_floor(raw, &mut out);
+    if let (Some(Floor::Compliant(f)), Some(conns)) = (&floor, &connections) {
+        for (i, c) in conns.iter().enumerate().filter(|(_, c)| c.is_grounded()) {
+            let chain = StiffnessForm::Series { members: vec![c.stiffness.clone(), f.clone()], axes: None };
+            if let Err(e) = chain.effective() {
+                out.push(&format!("connections[{i}].stiffness"), format!("in series with the compliant floor: {e}"));
+            }
+        }
+    }
+    if !out.0.is_empty() {
+        return Err(ModelError::Invalid { file: file.to_string(), problems: out.0 });
+    }
+    let model = Model {
+        name: raw.name.clone().unwrap_or_else(|| file.to_string()),
+        gravity: Vector3::from(gravity),
+        bodies: bodies.unwrap_or_default(),
+        connections: connections.unwrap_or_default(),
+        floor: floor.unwrap_or(Floor::AsModeled),
+    };
+    let warnings = warnings(&model);
+    Ok((model, warnings))
+}
+
+fn finite3(v: &[f64; 3], path: &str, out: &mut Problems) -> bool {
+    let ok = v.iter().all(|x| x.is_finite());
+    if !ok {
+        out.push(path, "coordinates must be finite");
+    }
+    ok
+}
+
+fn check_bodies(raw: &RawModel, out: &mut Problems) -> Option<Vec<Body>> {
+    let before = out.0.len();
+    let mut seen: HashMap<&str, usize> = HashMap::new();
+    let mut bodies = Vec::new();
+    if raw.bodies.is_empty() {
+        out.push("bodies", "a model needs at least one body");
+    }
+    for (i, b) in raw.bodies.iter().enumerate() {
+        let p = format!("bodies[{i}]");
+        if b.name.trim().is_empty() {
+            out.push(&format!("{p}.name"), "name must not be empty");
+        } else if b.name == "ground" {
+            out.push(&format!("{p}.name"), "`ground` is reserved for the fixed floor");
+        } else if let Some(j) = seen.insert(&b.name, i) {
+            out.push(&format!("{p}.name"), format!("duplicate body name `{}` (also bodies[{j}])", b.name));
+        }
+        if !(b.mass.is_finite() && b.mass > 0.0) {
+            out.push(&format!("{p}.mass"), format!("mass must be positive and finite, found {}", b.mass));
+        }
+        finite3(&b.com, &format!("{p}.com"), out);
+        let inertia = check_inertia(&b.inertia, &format!("{p}.inertia"), out);
+        let mut surfaces = Vec::new();
+        for (s_i, s) in b.surfaces.iter().enumerate() {
+            let sp = format!("{p}.surfaces[{s_i}]");
+            let ok = finite3(&s.center, &format!("{sp}.center"), out)
+                & finite3(&s.half_u, &format!("{sp}.half_u"), out)
+                & finite3(&s.half_v, &format!("{sp}.half_v"), out);
+            if ok {
+                surfaces.push(Surface {
+                    center: Vector3::from(s.center),
+                    half_u: Vector3::from(s.half_u),
+                    half_v: Vector3::from(s.half_v),
+                });
+            }
+        }
+        if let Some(inertia) = inertia {
+            bodies.push(Body { name: b.name.clone(), mass_kg: b.mass, com: Vector3::from(b.com), inertia, surfaces });
+        }
+    }
+    (out.0.len() == before).then_some(bodies)
+}
+
+/// The inertia tensor from `[Jxx, Jyy, Jzz]` or a full 3×3, checked to be
+/// symmetric, positive definite and to obey the triangle inequality of its
+/// principal moments (J1 + J2 ≥ J3 for every ordering).
+fn check_inertia(v: &Value, path: &str, out: &mut Problems) -> Option<Matrix3<f64>> {
+    let j = match v {
+        Value::Array(a) if a.iter().all(Value::is_number) || a.iter().all(|x| !x.is_array()) => {
+            let xs = numbers(v, path, out)?;
+            if xs.len() != 3 {
+                out.push(path, format!("principal inertia has 3 entries [Jxx, Jyy, Jzz], found {}", xs.len()));
+                return None;
+            }
+            Matrix3::from_diagonal(&Vector3::new(xs[0], xs[1], xs[2]))
+        }
+        Value::Array(_) => {
+            let m = parse_square(v, path, out, &[3])?;
+            Matrix3::from_fn(|i, k| m[(i, k)])
+        }
+        other => {
+            out.push(path, format!("inertia must be [Jxx, Jyy, Jzz] or a 3×3 tensor, found {}", kind_of(other)));
+            return None;
+        }
+    };
+    let scale = j.abs().max().max(f64::MIN_POSITIVE);
+    if (j - j.transpose()).abs().max() > 1e-9 * scale {
+        out.push(path, "inertia tensor is not symmetric");
+        return None;
+    }
+    let mut p: Vec<f64> = j.symmetric_eigenvalues().iter().copied().collect();
+    p.sort_by(f64::total_cmp);
+    if p[0] <= 0.0 {
+        out.push(path, format!("inertia must be positive definite, its smallest principal moment is {:.6e} kg·m²", p[0]));
+        return None;
+    }
+    if p[0] + p[1] < p[2] * (1.0 - 1e-9) {
+        out.push(path, format!(
+            "principal moments {:.6e}, {:.6e}, {:.6e} kg·m² break the triangle inequality ({:.6e} + {:.6e} < {:.6e}): no real body has them",
+            p[0], p[1], p[2], p[0], p[1], p[2]
+        ));
+        return None;
+    }
+    Some(j)
+}
+
+fn check_connections(raw: &RawModel, names: &HashMap<&str, usize>, out: &mut Problems) -> Option<Vec<Connection>> {
+    let before = out.0.len();
+    let mut seen: HashMap<&str, usize> = HashMap::new();
+    let mut conns = Vec::new();
+    for (i, c) in raw.connections.iter().enumerate() {
+        let p = format!("connections[{i}]");
+        if c.name.trim().is_empty() {
+            out.push(&format!("{p}.name"), "name must not be empty");
+        } else if let Some(j) = seen.insert(&c.name, i) {
+            out.push(&format!("{p}.name"), format!("duplicate connection name `{}` (also connections[{j}])", c.name));
+        }
+        let mut ends = [None, None];
+        let mut ends_ok = true;
+        for (k, name) in c.bodies.iter().enumerate() {
+            if name == "ground" {
+                continue;
+            }
+            match names.get(name.as_str()) {
+                Some(&b) => ends[k] = Some(b),
+                None => {
+                    ends_ok = false;
+                    let hint = closest(name, names.keys().copied()).map(|n| format!(" (did you mean `{n}`?)")).unwrap_or_default();
+                    out.push(&format!("{p}.bodies[{k}]"), format!("connection `{}` refers to unknown body `{name}`{hint}", c.name));
+                }
+            }
+        }
+        if ends_ok && c.bodies[0] == c.bodies[1] {
+            out.push(&format!("{p}.bodies"), format!("connection `{}` joins `{}` to itself", c.name, c.bodies[0]));
+        }
+        let point_ok = finite3(&c.point, &format!("{p}.point"), out);
+        let sp = format!("{p}.stiffness");
+        let form = parse_form(&c.stiffness, &sp, out);
+        if let Some(f) = &form {
+            if let Err(e) = f.effective() {
+                out.push(&sp, e);
+            }
+        }
+        if let (Some(stiffness), true, true) = (form, ends_ok, point_ok) {
+            conns.push(Connection {
+                name: c.name.clone(),
+                body_a: ends[0],
+                body_b: ends[1],
+                point: Vector3::from(c.point),
+                role: c.role.clone(),
+                stiffness,
+            });
+        }
+    }
+    (out.0.len() == before).then_some(conns)
+}
+
+fn check_floor(raw: &RawModel, out: &mut Problems) -> Option<Floor> {
+    let Some(f) = &raw.floor else { return Some(Floor::AsModeled) };
+    let floor = match f.condition.as_str() {
+        "as_modeled" => Floor::AsModeled,
+        "free" => Floor::Free,
+        "bolted" => Floor::Bolted,
+        "compliant" => match &f.stiffness {
+            Some(s) => Floor::Compliant(parse_form(s, "floor.stiffness", out)?),
+            None => {
+                out.push("floor.stiffness", "a compliant floor needs a `stiffness` form");
+                return None;
+            }
+        },
+        other => {
+            out.push("floor.condition", format!("unknown floor condition `{other}` (expected as_modeled, free, bolted or compliant)"));
+            return None;
+        }
+    };
+    Some(floor)
+}
+
+/// The known name nearest to a misspelt one, when it is close.
+fn closest<'a>(name: &str, known: impl Iterator<Item = &'a str>) -> Option<&'a str> {
+    known
+        .map(|k| (edit_distance(name, k), k))
+        .filter(|(d, k)| *d <= 2.max(k.len() / 4))
+        .min()
+        .map(|(_, k)| k)
+}
+
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let cur = row[j + 1];
+            row[j + 1] = (prev + usize::from(ca != *cb)).min(row[j] + 1).min(cur + 1);
+            prev = cur;
+        }
+    }
+    row[b.len()]
+}
+
+fn warnings(model: &Model) -> Vec<String> {
+    let mut w = Vec::new();
+    let n = model.bodies.len();
+    // Union-find over bodies; index n stands for the ground.
+    let mut parent: Vec<usize> = (0..=n).collect();
+    fn find(p: &mut [usize], mut i: usize) -> usize {
+        while p[i] != i {
+            p[i] = p[p[i]];
+            i = p[i];
+        }
+        i
+    }
+    let mut touched = vec![false; n];
+    for c in &model.connections {
+        let a = c.body_a.unwrap_or(n);
+        let b = c.body_b.unwrap_or(n);
+        for i in [a, b].into_iter().filter(|&i| i < n) {
+            touched[i] = true;
+        }
+        let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
+        parent[ra] = rb;
+    }
+    if !matches!(model.floor, Floor::Free) {
+        let ground = find(&mut parent, n);
+        for (i, b) in model.bodies.iter().enumerate() {
+            if !touched[i] {
+                w.push(format!("body `{}` has no connection: nothing holds it, so it will have six rigid-body modes", b.name));
+            } else if find(&mut parent, i) != ground {
+                w.push(format!("body `{}` is not connected to the ground through any chain of connections: expect rigid-body modes", b.name));
+            }
+        }
+    }
+    for (label, range) in [("translational", 0..3), ("rotational", 3..6)] {
+        let mut lo = f64::INFINITY;
+        let mut hi: f64 = 0.0;
+        for c in &model.connections {
+            if let Ok(e) = c.stiffness.effective() {
+                for i in range.clone() {
+                    let k = e.k[(i, i)];
+                    if k > 0.0 {
+                        lo = lo.min(k);
+                        hi = hi.max(k);
+                    }
+                }
+            }
+        }
+        if hi > 0.0 && hi / lo > 1e10 {
+            w.push(format!(
+                "{label} stiffnesses span {:.1} decades ({lo:.3e} to {hi:.3e}): the eigenproblem may lose accuracy; use a rigid form for connections meant to be rigid",
+                (hi / lo).log10()
+            ));
+        }
+    }
+    w
+}

@@ -1,0 +1,158 @@
+//! Global mass and stiffness matrices (spec §1, "Kinematics").
+//!
+//! Body `i` owns coordinates `6i..6i+6` = `[ux, uy, uz, rx, ry, rz]`: the
+//! translation of its centre of mass (m) and a small rotation vector about
+//! the global axes (rad). A point `p` of the body moves by `u + r × (p − c)`,
+//! so the relative motion of a connection at `p` is `d = B q` with, per side,
+//! `Δu = u − [s]× r` (s = p − c) and `Δr = r`; side `b` enters with a minus.
+//! `K = Σ Bᵀ K_c B`, `M = diag(m, m, m, J)` per body, and exact constraints
+//! give rows of `C q = 0`.
+
+use faer::Mat;
+use nalgebra::{Matrix3, Matrix6, SMatrix, Vector3};
+
+use crate::model::{Connection, EffectiveStiffness, Floor, Model, RigidKind, StiffnessForm};
+
+/// The 6×6 map from one body's coordinates to the relative motion at a
+/// point: `[I, −[s]×; 0, I]` with `s = point − com`.
+pub fn point_map(point: &Vector3<f64>, com: &Vector3<f64>) -> Matrix6<f64> {
+    let s = point - com;
+    let mut g = Matrix6::identity();
+    g.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-s.cross_matrix()));
+    g
+}
+
+/// One connection as the solver sees it after the floor condition.
+#[derive(Debug, Clone)]
+pub struct ActiveConnection {
+    /// Index into `model.connections`.
+    pub index: usize,
+    /// The stiffness in global axes at the point (after the floor rule).
+    pub stiffness: EffectiveStiffness,
+    /// Sides with their 6×6 maps and sign (+1 for `a`, −1 for `b`).
+    pub sides: Vec<(usize, f64, Matrix6<f64>)>,
+}
+
+impl ActiveConnection {
+    /// Relative motion `d = [Δu; Δr]` of this connection for coordinates `q`.
+    pub fn relative_motion(&self, q: &[f64]) -> SMatrix<f64, 6, 1> {
+        let mut d = SMatrix::<f64, 6, 1>::zeros();
+        for (body, sign, g) in &self.sides {
+            let qb = SMatrix::<f64, 6, 1>::from_column_slice(&q[6 * body..6 * body + 6]);
+            d += g * qb * *sign;
+        }
+        d
+    }
+}
+
+/// The stiffness of a connection under a floor condition, `None` when the
+/// floor condition removes it (`free` removes every ground connection).
+pub fn stiffness_under_floor(c: &Connection, floor: &Floor) -> Result<Option<EffectiveStiffness>, String> {
+    match floor {
+        Floor::Free if c.is_grounded() => Ok(None),
+        Floor::Bolted if c.is_isolator() => Ok(Some(StiffnessForm::Rigid(RigidKind::Translation).effective()?)),
+        Floor::Compliant(f) if c.is_grounded() => {
+            let chain = StiffnessForm::Series { members: vec![c.stiffness.clone(), f.clone()], axes: None };
+            chain.effective().map(Some)
+        }
+        _ => c.stiffness.effective().map(Some),
+    }
+}
+
+/// The connections that act under the model's floor condition.
+pub fn active_connections(model: &Model) -> Result<Vec<ActiveConnection>, (usize, String)> {
+    let mut out = Vec::new();
+    for (index, c) in model.connections.iter().enumerate() {
+        let Some(stiffness) = stiffness_under_floor(c, &model.floor).map_err(|e| (index, e))? else { continue };
+        let mut sides = Vec::new();
+        for (body, sign) in [(c.body_a, 1.0), (c.body_b, -1.0)] {
+            if let Some(i) = body {
+                sides.push((i, sign, point_map(&c.point, &model.bodies[i].com)));
+            }
+        }
+        out.push(ActiveConnection { index, stiffness, sides });
+    }
+    Ok(out)
+}
+
+/// The assembled system.
+#[derive(Debug, Clone)]
+pub struct Assembly {
+    /// Global mass matrix, 6n×6n (kg, kg·m²).
+    pub mass: Mat<f64>,
+    /// Global stiffness matrix of the springs, 6n×6n.
+    pub stiffness: Mat<f64>,
+    /// Constraint rows `C q = 0` of the exact connections (m×6n).
+    pub constraints: Mat<f64>,
+    /// For each constraint row block: (active connection index, first row,
+    /// row count).
+    pub constraint_blocks: Vec<(usize, usize, usize)>,
+    /// The connections that act.
+    pub connections: Vec<ActiveConnection>,
+}
+
+/// The body mass matrix `diag(m, m, m, J)`.
+pub fn body_mass(mass_kg: f64, inertia: &Matrix3<f64>) -> Matrix6<f64> {
+    let mut m = Matrix6::zeros();
+    for i in 0..3 {
+        m[(i, i)] = mass_kg;
+    }
+    m.fixed_view_mut::<3, 3>(3, 3).copy_from(inertia);
+    m
+}
+
+/// Adds `Gaᵀ K Gb` blocks of one connection into a global matrix.
+pub fn add_connection(target: &mut Mat<f64>, conn: &ActiveConnection, k: &Matrix6<f64>) {
+    for (ba, sa, ga) in &conn.sides {
+        let left = ga.transpose() * k * *sa;
+        for (bb, sb, gb) in &conn.sides {
+            let block = left * gb * *sb;
+            for i in 0..6 {
+                for j in 0..6 {
+                    target[(6 * ba + i, 6 * bb + j)] += block[(i, j)];
+                }
+            }
+        }
+    }
+}
+
+/// Assembles M, K and the constraint rows of a model under its floor
+/// condition.
+pub fn assemble(model: &Model) -> Result<Assembly, (usize, String)> {
+    let n = model.dof_count();
+    let connections = active_connections(model)?;
+    let mut mass = Mat::<f64>::zeros(n, n);
+    for (i, b) in model.bodies.iter().enumerate() {
+        let mb = body_mass(b.mass_kg, &b.inertia);
+        for r in 0..6 {
+            for c in 0..6 {
+                mass[(6 * i + r, 6 * i + c)] = mb[(r, c)];
+            }
+        }
+    }
+    let mut stiffness = Mat::<f64>::zeros(n, n);
+    let mut blocks = Vec::new();
+    let mut m_rows = 0;
+    for (ci, conn) in connections.iter().enumerate() {
+        add_connection(&mut stiffness, conn, &conn.stiffness.k);
+        if let Some(kind) = conn.stiffness.rigid {
+            let count = if kind == RigidKind::All { 6 } else { 3 };
+            blocks.push((ci, m_rows, count));
+            m_rows += count;
+        }
+    }
+    let mut constraints = Mat::<f64>::zeros(m_rows, n);
+    for &(ci, first, count) in &blocks {
+        for (body, sign, g) in &connections[ci].sides {
+            for r in 0..count {
+                for c in 0..6 {
+                    constraints[(first + r, 6 * body + c)] += g[(r, c)] * sign;
+                }
+            }
+        }
+    }
+    // Symmetrise against rounding in the block products.
+    let kt = stiffness.transpose().to_owned();
+    let stiffness = (&stiffness + &kt) * faer::Scale(0.5);
+    Ok(Assembly { mass, stiffness, constraints, constraint_blocks: blocks, connections })
+}

@@ -1,0 +1,226 @@
+//! Natural frequencies and mode shapes with what a designer reads from
+//! them: the dominant motion of each body in words, the modal effective
+//! mass fraction per global direction, and the share of strain energy each
+//! connection stores.
+
+use faer::Mat;
+use nalgebra::{SMatrix, Vector3};
+
+use super::assembly::{assemble, body_mass, Assembly};
+use super::eigen::generalized_eigen;
+use super::reduce::{null_space, project};
+use super::SolveError;
+use crate::model::Model;
+
+/// The six global directions of effective mass: translations along x, y, z
+/// and rotations about axes through the model's centre of mass.
+pub const DIRECTIONS: [&str; 6] = ["x", "y", "z", "rx", "ry", "rz"];
+
+/// What one body does in one mode.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodyMotion {
+    /// Body index.
+    pub body: usize,
+    /// Share of the mode's kinetic energy in this body (0..1).
+    pub kinetic_fraction: f64,
+    /// Which of `[ux, uy, uz, rx, ry, rz]` carries most of it.
+    pub component: usize,
+    /// Share of the mode's kinetic energy in that component (0..1).
+    pub component_fraction: f64,
+}
+
+/// One natural mode.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mode {
+    /// 1-based, in ascending frequency.
+    pub index: usize,
+    /// Natural frequency, Hz (0 for rigid-body modes that came out slightly
+    /// negative).
+    pub frequency_hz: f64,
+    /// Eigenvalue ω², rad²/s², as computed (may be tiny negative).
+    pub eigenvalue: f64,
+    /// Whether this is a rigid-body mode (spec: `f < 1e-3 Hz × max(1, f_max/1000 Hz)`).
+    pub rigid_body: bool,
+    /// Mass-normalised shape (`φᵀMφ = 1`), six entries per body
+    /// `[ux, uy, uz (m), rx, ry, rz (rad)]` per unit modal coordinate.
+    pub shape: Vec<f64>,
+    /// Strain energy stored in each connection (model order) over the total
+    /// (0..1; zeros for rigid-body modes and removed connections).
+    pub strain_energy_fraction: Vec<f64>,
+    /// Kinetic energy of each body over the total (0..1).
+    pub kinetic_energy_fraction: Vec<f64>,
+    /// Modal effective mass over the total rigid-body mass in each of
+    /// [`DIRECTIONS`].
+    pub effective_mass_fraction: [f64; 6],
+    /// Bodies by kinetic energy, largest first.
+    pub motions: Vec<BodyMotion>,
+    /// The largest motion in words, e.g. `breadboard: rotation about y, 71 %`.
+    pub dominant: String,
+}
+
+/// All modes of a model under its floor condition.
+#[derive(Debug, Clone)]
+pub struct ModeSet {
+    /// Modes in ascending frequency.
+    pub modes: Vec<Mode>,
+    /// The floor condition solved (`as_modeled`, `free`, …).
+    pub floor: String,
+}
+
+impl ModeSet {
+    /// The elastic (non-rigid) modes.
+    pub fn elastic(&self) -> impl Iterator<Item = &Mode> {
+        self.modes.iter().filter(|m| !m.rigid_body)
+    }
+}
+
+/// Words for one coordinate of a body.
+pub fn component_words(c: usize) -> &'static str {
+    ["translation along x", "translation along y", "translation along z", "rotation about x", "rotation about y", "rotation about z"][c]
+}
+
+/// Frequency in Hz from ω² (negative round-off clamps to zero).
+pub fn frequency_from_eigenvalue(lambda: f64) -> f64 {
+    lambda.max(0.0).sqrt() / (2.0 * std::f64::consts::PI)
+}
+
+/// The spec's rigid-body threshold for a model whose highest frequency is
+/// `f_max_hz`.
+pub fn rigid_threshold_hz(f_max_hz: f64) -> f64 {
+    1e-3 * (f_max_hz / 1000.0).max(1.0)
+}
+
+/// Eigenvalues and full-coordinate mass-normalised shapes (columns), and
+/// the assembly they came from.
+pub fn eigen_full(model: &Model) -> Result<(Vec<f64>, Mat<f64>, Assembly), SolveError> {
+    let asm = assemble(model).map_err(|(i, message)| SolveError::Stiffness {
+        connection: model.connections[i].name.clone(),
+        message,
+    })?;
+    let n = model.dof_count();
+    let t = null_space(&asm.constraints, n).ok_or(SolveError::Eigen)?;
+    if t.ncols() == 0 {
+        return Err(SolveError::NoFreedom);
+    }
+    let (values, vectors) = if t.ncols() == n && asm.constraints.nrows() == 0 {
+        generalized_eigen(&asm.stiffness, &asm.mass)?
+    } else {
+        let (v, y) = generalized_eigen(&project(&asm.stiffness, &t), &project(&asm.mass, &t))?;
+        (v, &t * &y)
+    };
+    Ok((values, vectors, asm))
+}
+
+/// Solves the model: every mode with its energies and words.
+pub fn solve(model: &Model) -> Result<ModeSet, SolveError> {
+    let (values, vectors, asm) = eigen_full(model)?;
+    let f_max = values.iter().copied().map(frequency_from_eigenvalue).fold(0.0, f64::max);
+    let threshold = rigid_threshold_hz(f_max);
+    let rigid_vectors = rigid_influence(model);
+    let rigid_mass: Vec<f64> = rigid_vectors.iter().map(|r| quad(model, r, r)).collect();
+    let mut modes = Vec::with_capacity(values.len());
+    for (j, &lambda) in values.iter().enumerate() {
+        let shape: Vec<f64> = (0..vectors.nrows()).map(|i| vectors[(i, j)]).collect();
+        let frequency_hz = frequency_from_eigenvalue(lambda);
+        let rigid_body = frequency_hz < threshold;
+        let strain_energy_fraction = strain_energy(model, &asm, &shape, rigid_body);
+        let mut effective_mass_fraction = [0.0; 6];
+        for d in 0..6 {
+            let gamma = quad(model, &shape, &rigid_vectors[d]);
+            if rigid_mass[d] > 0.0 {
+                effective_mass_fraction[d] = gamma * gamma / rigid_mass[d];
+            }
+        }
+        let (kinetic_energy_fraction, motions) = motions(model, &shape);
+        let dominant = motions
+            .first()
+            .map(|m| format!("{}: {}, {:.0} %", model.bodies[m.body].name, component_words(m.component), 100.0 * m.component_fraction))
+            .unwrap_or_default();
+        modes.push(Mode {
+            index: j + 1,
+            frequency_hz,
+            eigenvalue: lambda,
+            rigid_body,
+            shape,
+            strain_energy_fraction,
+            kinetic_energy_fraction,
+            effective_mass_fraction,
+            motions,
+            dominant,
+        });
+    }
+    Ok(ModeSet { modes, floor: model.floor.name().to_string() })
+}
+
+/// `aᵀ M b` with the block-diagonal body mass matrices.
+fn quad(model: &Model, a: &[f64], b: &[f64]) -> f64 {
+    model
+        .bodies
+        .iter()
+        .enumerate()
+        .map(|(i, body)| {
+            let m = body_mass(body.mass_kg, &body.inertia);
+            let va = SMatrix::<f64, 6, 1>::from_column_slice(&a[6 * i..6 * i + 6]);
+            let vb = SMatrix::<f64, 6, 1>::from_column_slice(&b[6 * i..6 * i + 6]);
+            (va.transpose() * m * vb)[(0, 0)]
+        })
+        .sum()
+}
+
+/// Rigid motions of the whole model: unit translation along each axis and
+/// unit rotation about each axis through the model's centre of mass.
+fn rigid_influence(model: &Model) -> Vec<Vec<f64>> {
+    let c0 = model.center_of_mass();
+    (0..6)
+        .map(|d| {
+            let mut v = vec![0.0; model.dof_count()];
+            for (i, b) in model.bodies.iter().enumerate() {
+                if d < 3 {
+                    v[6 * i + d] = 1.0;
+                } else {
+                    let mut e = Vector3::zeros();
+                    e[d - 3] = 1.0;
+                    let u = e.cross(&(b.com - c0));
+                    v[6 * i..6 * i + 3].copy_from_slice(u.as_slice());
+                    v[6 * i + d] = 1.0;
+                }
+            }
+            v
+        })
+        .collect()
+}
+
+fn strain_energy(model: &Model, asm: &Assembly, shape: &[f64], rigid: bool) -> Vec<f64> {
+    let mut e = vec![0.0; model.connections.len()];
+    if rigid {
+        return e;
+    }
+    for c in &asm.connections {
+        let d = c.relative_motion(shape);
+        e[c.index] = 0.5 * (d.transpose() * c.stiffness.k * d)[(0, 0)];
+    }
+    let total: f64 = e.iter().sum();
+    if total > 0.0 {
+        e.iter_mut().for_each(|x| *x /= total);
+    }
+    e
+}
+
+fn motions(model: &Model, shape: &[f64]) -> (Vec<f64>, Vec<BodyMotion>) {
+    let mut fractions = Vec::with_capacity(model.bodies.len());
+    let mut motions = Vec::with_capacity(model.bodies.len());
+    let total = quad(model, shape, shape).max(f64::MIN_POSITIVE);
+    for (i, b) in model.bodies.iter().enumerate() {
+        let m = body_mass(b.mass_kg, &b.inertia);
+        let q = SMatrix::<f64, 6, 1>::from_column_slice(&shape[6 * i..6 * i + 6]);
+        let mq = m * q;
+        let parts: Vec<f64> = (0..6).map(|k| q[k] * mq[k] / total).collect();
+        let body_total: f64 = parts.iter().sum();
+        let (component, component_fraction) =
+            parts.iter().copied().enumerate().max_by(|a, b| a.1.total_cmp(&b.1)).unwrap_or((0, 0.0));
+        fractions.push(body_total);
+        motions.push(BodyMotion { body: i, kinetic_fraction: body_total, component, component_fraction });
+    }
+    motions.sort_by(|a, b| b.component_fraction.total_cmp(&a.component_fraction));
+    (fractions, motions)
+}

@@ -1,0 +1,158 @@
+//! The static solution under gravity: `K q = F` on the free coordinates,
+//! with `F` = `m g` at each centre of mass. The force a connection carries
+//! is the one body `a` exerts on body `b` through it (spec §1): `K d` for a
+//! spring, and for an exact constraint its multiplier `f` from
+//! `Cᵀ f = F − K q` (least squares, so redundant constraints share
+//! load by the minimum-norm rule).
+
+use faer::linalg::solvers::Solve;
+use faer::{Mat, Side};
+use nalgebra::Vector3;
+
+use super::assembly::assemble;
+use super::reduce::{null_space, project};
+use super::SolveError;
+use crate::model::Model;
+
+/// What one connection carries under gravity.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConnectionLoad {
+    /// Index into `model.connections`.
+    pub connection: usize,
+    /// Force body `a` exerts on body `b`, N, global axes.
+    pub force_n: Vector3<f64>,
+    /// Moment about the connection point that `a` exerts on `b`, N·m.
+    pub moment_n_m: Vector3<f64>,
+}
+
+/// The deflection of every body and the load of every connection.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StaticSolution {
+    /// Per body `[ux, uy, uz (m), rx, ry, rz (rad)]`.
+    pub deflection: Vec<[f64; 6]>,
+    /// Per active connection (removed ones are absent).
+    pub loads: Vec<ConnectionLoad>,
+}
+
+impl StaticSolution {
+    /// The load of a connection by model index.
+    pub fn load_of(&self, connection: usize) -> Option<&ConnectionLoad> {
+        self.loads.iter().find(|l| l.connection == connection)
+    }
+}
+
+/// Solves `K q = F` under gravity. A model with a free body or a
+/// mechanism gets [`SolveError::Mechanism`], never garbage.
+pub fn static_solution(model: &Model) -> Result<StaticSolution, SolveError> {
+    let asm = assemble(model).map_err(|(i, message)| SolveError::Stiffness {
+        connection: model.connections[i].name.clone(),
+        message,
+    })?;
+    let n = model.dof_count();
+    let t = null_space(&asm.constraints, n).ok_or(SolveError::Eigen)?;
+    let mut f = Mat::<f64>::zeros(n, 1);
+    for (i, b) in model.bodies.iter().enumerate() {
+        for k in 0..3 {
+            f[(6 * i + k, 0)] = b.mass_kg * model.gravity[k];
+        }
+    }
+    let q = if t.ncols() == 0 {
+        Mat::<f64>::zeros(n, 1)
+    } else {
+        let kr = project(&asm.stiffness, &t);
+        let fr = t.transpose() * &f;
+        let llt = kr.llt(Side::Lower).map_err(|_| mechanism(model, &kr))?;
+        let l = llt.L();
+        let diag: Vec<f64> = (0..l.nrows()).map(|i| l[(i, i)] * l[(i, i)]).collect();
+        let (lo, hi) = diag.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), &d| (lo.min(d), hi.max(d)));
+        if lo < 1e-13 * hi {
+            return Err(mechanism(model, &kr));
+        }
+        let y = llt.solve(&fr);
+        &t * &y
+    };
+    let qv: Vec<f64> = (0..n).map(|i| q[(i, 0)]).collect();
+    // Residual generalised force taken by the constraints: Cᵀ λ = F − K q.
+    let residual = &f - &asm.stiffness * &q;
+    let multipliers = constraint_multipliers(&asm.constraints, &residual);
+    let mut loads = Vec::new();
+    for (ci, c) in asm.connections.iter().enumerate() {
+        let d = c.relative_motion(&qv);
+        let kd = c.stiffness.k * d;
+        let mut force = Vector3::new(kd[0], kd[1], kd[2]);
+        let mut moment = Vector3::new(kd[3], kd[4], kd[5]);
+        for &(block, first, count) in &asm.constraint_blocks {
+            if block == ci {
+                for r in 0..count {
+                    if r < 3 {
+                        force[r] += multipliers[first + r];
+                    } else {
+                        moment[r - 3] += multipliers[first + r];
+                    }
+                }
+            }
+        }
+        loads.push(ConnectionLoad { connection: c.index, force_n: force, moment_n_m: moment });
+    }
+    let deflection = (0..model.bodies.len())
+        .map(|i| {
+            let mut d = [0.0; 6];
+            d.copy_from_slice(&qv[6 * i..6 * i + 6]);
+            d
+        })
+        .collect();
+    Ok(StaticSolution { deflection, loads })
+}
+
+/// Minimum-norm `λ` with `Cᵀ λ = r`.
+fn constraint_multipliers(c: &Mat<f64>, r: &Mat<f64>) -> Vec<f64> {
+    let m = c.nrows();
+    if m == 0 {
+        return Vec::new();
+    }
+    let Ok(svd) = c.transpose().to_owned().thin_svd() else { return vec![0.0; m] };
+    // Cᵀ = U S Vᵀ ⇒ λ = V S⁺ Uᵀ r.
+    let s = svd.S().column_vector();
+    let smax = (0..s.nrows()).map(|i| s[i]).fold(0.0_f64, f64::max);
+    let utr = svd.U().transpose() * r;
+    let mut scaled = Mat::<f64>::zeros(s.nrows(), 1);
+    for i in 0..s.nrows() {
+        if s[i] > 1e-10 * smax {
+            scaled[(i, 0)] = utr[(i, 0)] / s[i];
+        }
+    }
+    let lambda = svd.V() * &scaled;
+    (0..m).map(|i| lambda[(i, 0)]).collect()
+}
+
+fn mechanism(model: &Model, _kr: &Mat<f64>) -> SolveError {
+    let n = model.bodies.len();
+    let mut held = vec![false; n];
+    // Bodies reachable from the ground through active connections.
+    let mut changed = true;
+    while changed {
+        changed = false;
+        for c in &model.connections {
+            if crate::solve::assembly::stiffness_under_floor(c, &model.floor).ok().flatten().is_none() {
+                continue;
+            }
+            let a = c.body_a.map_or(true, |i| held[i]);
+            let b = c.body_b.map_or(true, |i| held[i]);
+            for (side, other_held) in [(c.body_a, b), (c.body_b, a)] {
+                if let Some(i) = side {
+                    if other_held && !held[i] {
+                        held[i] = true;
+                        changed = true;
+                    }
+                }
+            }
+        }
+    }
+    let free: Vec<&str> = (0..n).filter(|&i| !held[i]).map(|i| model.bodies[i].name.as_str()).collect();
+    let what = if free.is_empty() {
+        "the connections leave a motion with no stiffness (a mechanism): check that each body is held in all six directions".to_string()
+    } else {
+        format!("nothing connects {} to the ground (floor `{}`)", free.iter().map(|s| format!("`{s}`")).collect::<Vec<_>>().join(", "), model.floor.name())
+    };
+    SolveError::Mechanism { what }
+}

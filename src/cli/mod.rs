@@ -3,6 +3,11 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod export_uff;
+pub mod import_uff;
+pub mod open;
+#[cfg(feature = "gui")]
+pub mod render;
 pub mod solve;
 
 /// modescope: modes of rigid-body positioning systems, and why a model
@@ -21,6 +26,16 @@ pub enum Command {
     /// Natural frequencies and mode shapes of a model (and its static
     /// solution under gravity).
     Solve(solve::SolveArgs),
+    /// Opens the app on a model file.
+    Open(open::OpenArgs),
+    /// Renders a mode (or all modes and a contact sheet) to PNG, offscreen.
+    #[cfg(feature = "gui")]
+    Render(render::RenderArgs),
+    /// Turns a UFF test file (nodes + mode shapes) into measured data for a
+    /// model.
+    ImportUff(import_uff::ImportUffArgs),
+    /// Writes a model's modes as UFF (151, 164, 15, 82, 55) for test software.
+    ExportUff(export_uff::ExportUffArgs),
 }
 
 /// Parses the process arguments and runs the command.
@@ -28,10 +43,11 @@ pub fn run() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Some(Command::Solve(args)) => solve::run(&args),
-        None => open_app(None),
+        Some(Command::Open(args)) => open::run(args),
+        #[cfg(feature = "gui")]
+        Some(Command::Render(args)) => render::run(&args),
+        Some(Command::ImportUff(args)) => import_uff::run(&args),
+        Some(Command::ExportUff(args)) => export_uff::run(&args),
+        None => open::open_app(None),
     }
-}
-
-fn open_app(_path: Option<std::path::PathBuf>) -> anyhow::Result<()> {
-    anyhow::bail!("this build has no app yet; use a subcommand (see --help)")
 }

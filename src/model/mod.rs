@@ -5,6 +5,7 @@ mod error;
 mod io;
 mod parse_stiffness;
 mod raw;
+pub mod synthetic;
 mod stiffness;
 mod types;
 mod validate;

@@ -138,3 +138,12 @@ fn every_example_model_survives_load_save_load() {
     }
     assert!(count >= 4, "expected the four example models, found {count}");
 }
+
+#[test]
+fn a_component_form_gives_its_hardware_stiffness() {
+    // A lifting screw: k = E A / L along its direction.
+    let (e, a, l) = (2.1e11, 3.0e-4, 0.25);
+    let f = form(json!({ "component": { "type": "lifting_screw", "modulus": e, "area": a, "length": l, "direction": [0, 0, 1] } }));
+    let k = f.effective().unwrap();
+    assert!(close(k.k[(2, 2)], e * a / l) && k.k[(0, 0)].abs() < 1e-6);
+}

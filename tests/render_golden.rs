@@ -1,0 +1,342 @@
+//! Golden-image tests of the 3D renderer on the CPU adapter (lavapipe or
+//! llvmpipe), with a tiny model defined here (two plates and a small block
+//! on springs) and a hand-made mode shape, so that they do not depend on the
+//! solver.
+//!
+//! Comparison: a pixel fails when any channel differs from the golden by more
+//! than `PIXEL_THRESHOLD` (of 255); a test fails when more than
+//! `MAX_FAILED_FRACTION` of the pixels fail. Why these numbers:
+//! - on one machine the software rasteriser is deterministic, so the images
+//!   match exactly; the tolerance is for another Mesa version, llvmpipe on
+//!   GL instead of lavapipe on Vulkan, or a real GPU;
+//! - those differ in MSAA sample positions and rounding, which moves the
+//!   coverage of edge pixels of lines and plates and shifts shading by a few
+//!   counts; 48 counts lets a half-covered edge pixel change by a quarter of
+//!   its coverage without failing;
+//! - edge pixels are about 6–9 % of these 320×240 pictures; a rasteriser
+//!   may flip a tenth of them, so the cap is 1 % (768 px). A real regression
+//!   (a missing plate, a wrong colour, a connection that does not stretch, a
+//!   flipped view) changes several thousand pixels at once.
+//!
+//! `UPDATE_SNAPSHOTS=1 cargo test --test render_golden` rewrites the goldens
+//! in `tests/golden/`; a failure writes `NAME.new.png` and `NAME.diff.png`
+//! next to the golden (git-ignored). A missing adapter fails the tests.
+
+use std::path::{Path, PathBuf};
+
+use image::{Rgba, RgbaImage};
+use modescope::model::{Body, Connection, Floor, Model, StiffnessForm, Surface, STANDARD_GRAVITY};
+use modescope::render::context::AdapterPreference;
+use modescope::render::offscreen::{Colors, OffscreenOptions, OffscreenRenderer};
+use modescope::render::{Scene, ViewPreset};
+use nalgebra::{Matrix3, Vector3};
+
+/// Channel difference (of 255) above which a pixel counts as failed.
+const PIXEL_THRESHOLD: u8 = 48;
+/// Fraction of failed pixels above which a test fails (see the module docs).
+const MAX_FAILED_FRACTION: f64 = 0.01;
+const SIZE: [u32; 2] = [320, 240];
+
+fn v(x: f64, y: f64, z: f64) -> Vector3<f64> {
+    Vector3::new(x, y, z)
+}
+
+fn spring(
+    name: &str,
+    a: Option<usize>,
+    b: Option<usize>,
+    p: Vector3<f64>,
+    role: &str,
+) -> Connection {
+    Connection {
+        name: name.into(),
+        body_a: a,
+        body_b: b,
+        point: p,
+        role: Some(role.into()),
+        stiffness: StiffnessForm::Diagonal {
+            k: vec![1e5, 1e5, 2e5],
+            axes: None,
+        },
+    }
+}
+
+/// A 0.6 × 0.4 m base plate on four isolators, a 0.4 × 0.3 m top plate on
+/// three mounts and a stage, and a 2 kg block (no surfaces: drawn as its
+/// inertia box) on a bearing.
+fn tiny_model() -> Model {
+    let plate = |c: Vector3<f64>, hu: f64, hv: f64| Surface {
+        center: c,
+        half_u: v(hu, 0.0, 0.0),
+        half_v: v(0.0, hv, 0.0),
+    };
+    let (a, b, c, m) = (0.12, 0.06, 0.08, 2.0);
+    let block = Matrix3::from_diagonal(&v(
+        m / 12.0 * (b * b + c * c),
+        m / 12.0 * (a * a + c * c),
+        m / 12.0 * (a * a + b * b),
+    ));
+    Model {
+        name: "two plates".into(),
+        gravity: Vector3::from(STANDARD_GRAVITY),
+        bodies: vec![
+            Body {
+                name: "base".into(),
+                mass_kg: 20.0,
+                com: v(0.0, 0.0, 0.1),
+                inertia: Matrix3::from_diagonal(&v(0.3, 0.6, 0.9)),
+                surfaces: vec![plate(v(0.0, 0.0, 0.1), 0.3, 0.2)],
+            },
+            Body {
+                name: "top".into(),
+                mass_kg: 8.0,
+                com: v(0.0, 0.0, 0.3),
+                inertia: Matrix3::from_diagonal(&v(0.06, 0.1, 0.16)),
+                surfaces: vec![plate(v(0.0, 0.0, 0.3), 0.2, 0.15)],
+            },
+            Body {
+                name: "block".into(),
+                mass_kg: m,
+                com: v(0.08, 0.0, 0.38),
+                inertia: block,
+                surfaces: vec![],
+            },
+        ],
+        connections: vec![
+            spring("iso_1", Some(0), None, v(0.25, 0.15, 0.1), "isolator"),
+            spring("iso_2", Some(0), None, v(-0.25, 0.15, 0.1), "isolator"),
+            spring("iso_3", Some(0), None, v(-0.25, -0.15, 0.1), "isolator"),
+            spring("iso_4", Some(0), None, v(0.25, -0.15, 0.1), "isolator"),
+            spring("mount_1", Some(0), Some(1), v(0.15, 0.1, 0.2), "mount"),
+            spring("mount_2", Some(0), Some(1), v(-0.15, 0.1, 0.2), "mount"),
+            spring("mount_3", Some(0), Some(1), v(-0.15, -0.1, 0.2), "mount"),
+            spring("stage", Some(0), Some(1), v(0.15, -0.1, 0.2), "stage"),
+            spring("bearing", Some(1), Some(2), v(0.08, 0.0, 0.34), "bearing"),
+        ],
+        floor: Floor::AsModeled,
+    }
+}
+
+/// Base rocks about x and heaves, top slides along x and pitches, the block
+/// yaws: each connection stretches differently.
+const SHAPE: [f64; 18] = [
+    0.0, 0.0, 0.01, 0.03, 0.0, 0.0, //
+    0.02, 0.0, 0.0, 0.0, 0.06, 0.0, //
+    0.0, 0.01, 0.0, 0.0, 0.0, 0.2,
+];
+
+fn renderer() -> OffscreenRenderer {
+    match OffscreenRenderer::with_preference(AdapterPreference::Cpu) {
+        Ok(r) => r,
+        Err(e) => panic!("no graphics adapter: the render tests need one (lavapipe: apt-get install mesa-vulkan-drivers libvulkan1): {e}"),
+    }
+}
+
+fn options(view: ViewPreset, phase: f64) -> OffscreenOptions {
+    OffscreenOptions {
+        size: SIZE,
+        view,
+        phase,
+        amplitude: 0.1,
+        ..Default::default()
+    }
+}
+
+fn golden_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests")
+        .join("golden")
+}
+
+/// Per-pixel comparison; returns (failed pixels, diff image).
+fn compare(a: &RgbaImage, b: &RgbaImage) -> (usize, RgbaImage) {
+    let mut diff = RgbaImage::from_pixel(a.width(), a.height(), Rgba([255, 255, 255, 255]));
+    let mut failed = 0;
+    for (x, y, pa) in a.enumerate_pixels() {
+        let pb = b.get_pixel(x, y);
+        let d = (0..4).map(|k| pa.0[k].abs_diff(pb.0[k])).max().unwrap_or(0);
+        if d > PIXEL_THRESHOLD {
+            failed += 1;
+            diff.put_pixel(x, y, Rgba([255, 0, 0, 255]));
+        } else if d > 0 {
+            diff.put_pixel(x, y, Rgba([255, 200, 120, 255]));
+        }
+    }
+    (failed, diff)
+}
+
+fn check_golden(name: &str, img: &RgbaImage) {
+    let dir = golden_dir();
+    let golden = dir.join(format!("{name}.png"));
+    let new = dir.join(format!("{name}.new.png"));
+    let diff_path = dir.join(format!("{name}.diff.png"));
+    if std::env::var_os("UPDATE_SNAPSHOTS").is_some_and(|v| v != "0") {
+        std::fs::create_dir_all(&dir).expect("create tests/golden");
+        img.save(&golden).expect("write golden");
+        let _ = std::fs::remove_file(&new);
+        let _ = std::fs::remove_file(&diff_path);
+        return;
+    }
+    let Ok(want) = image::open(&golden) else {
+        img.save(&new).expect("write .new.png");
+        panic!(
+            "no golden {} (wrote {}; run with UPDATE_SNAPSHOTS=1 to accept)",
+            golden.display(),
+            new.display()
+        );
+    };
+    let want = want.to_rgba8();
+    if want.dimensions() != img.dimensions() {
+        img.save(&new).expect("write .new.png");
+        panic!(
+            "{name}: size {:?}, golden {:?}",
+            img.dimensions(),
+            want.dimensions()
+        );
+    }
+    let (failed, diff) = compare(img, &want);
+    let cap = (MAX_FAILED_FRACTION * (img.width() * img.height()) as f64) as usize;
+    if failed > cap {
+        img.save(&new).expect("write .new.png");
+        diff.save(&diff_path).expect("write .diff.png");
+        panic!("{name}: {failed} pixels differ by more than {PIXEL_THRESHOLD} (cap {cap}); see {} and {}", new.display(), diff_path.display());
+    }
+    let _ = std::fs::remove_file(&new);
+    let _ = std::fs::remove_file(&diff_path);
+}
+
+#[test]
+fn golden_iso_mode_by_role() {
+    let scene = Scene::from_model(&tiny_model());
+    let img = renderer()
+        .render(&scene, Some(&SHAPE), &options(ViewPreset::Iso, 0.0))
+        .expect("render");
+    check_golden("two_plates_iso", &img);
+}
+
+#[test]
+fn golden_front_mode_by_strain_energy() {
+    let scene = Scene::from_model(&tiny_model());
+    let energy = vec![0.05, 0.05, 0.3, 0.3, 0.0, 0.1, 0.1, 0.6, 1.0];
+    let opts = OffscreenOptions {
+        colors: Colors::Scalar(energy),
+        ..options(ViewPreset::Front, 0.0)
+    };
+    let img = renderer()
+        .render(&scene, Some(&SHAPE), &opts)
+        .expect("render");
+    check_golden("two_plates_front_energy", &img);
+}
+
+#[test]
+fn golden_top_at_rest() {
+    let scene = Scene::from_model(&tiny_model());
+    let img = renderer()
+        .render(&scene, None, &options(ViewPreset::Top, 0.0))
+        .expect("render");
+    check_golden("two_plates_top_rest", &img);
+}
+
+/// Half a period later the bodies are elsewhere, the background is not.
+#[test]
+fn phase_half_moves_bodies_not_background() {
+    let scene = Scene::from_model(&tiny_model());
+    let mut r = renderer();
+    let a = r
+        .render(&scene, Some(&SHAPE), &options(ViewPreset::Iso, 0.0))
+        .expect("render");
+    let b = r
+        .render(&scene, Some(&SHAPE), &options(ViewPreset::Iso, 0.5))
+        .expect("render");
+    let (w, h) = a.dimensions();
+    let differ = |x0: u32, y0: u32, x1: u32, y1: u32| {
+        (y0..y1)
+            .flat_map(|y| (x0..x1).map(move |x| (x, y)))
+            .filter(|&(x, y)| a.get_pixel(x, y) != b.get_pixel(x, y))
+            .count()
+    };
+    let middle = differ(w / 4, h / 4, 3 * w / 4, 3 * h / 4);
+    assert!(middle > 500, "only {middle} pixels changed in the middle");
+    for (x, y) in [(0, 0), (w - 24, 0), (0, h - 24), (w - 24, h - 24)] {
+        assert_eq!(
+            differ(x, y, x + 24, y + 24),
+            0,
+            "corner at ({x}, {y}) changed"
+        );
+    }
+}
+
+/// A wrong shape length is an error, not a panic or a silent rest picture.
+#[test]
+fn wrong_shape_length_is_an_error() {
+    let scene = Scene::from_model(&tiny_model());
+    let err = renderer().render(&scene, Some(&SHAPE[..12]), &options(ViewPreset::Iso, 0.0));
+    assert!(err.is_err());
+}
+
+const TINY_JSON: &str = r#"{
+  "format": "modescope-model/1",
+  "name": "tiny table",
+  "bodies": [
+    { "name": "table", "mass": 50.0, "com": [0, 0, 0.5], "inertia": [2.0, 3.0, 4.5],
+      "surfaces": [ { "center": [0, 0, 0.5], "half_u": [0.5, 0, 0], "half_v": [0, 0.3, 0] } ] }
+  ],
+  "connections": [
+    { "name": "leg_1", "bodies": ["table", "ground"], "point": [0.4, 0.25, 0.45], "role": "isolator", "stiffness": { "diagonal": [1e5, 1e5, 3e5] } },
+    { "name": "leg_2", "bodies": ["table", "ground"], "point": [-0.4, 0.25, 0.45], "role": "isolator", "stiffness": { "diagonal": [1e5, 1e5, 3e5] } },
+    { "name": "leg_3", "bodies": ["table", "ground"], "point": [-0.4, -0.25, 0.45], "role": "isolator", "stiffness": { "diagonal": [1e5, 1e5, 3e5] } },
+    { "name": "leg_4", "bodies": ["table", "ground"], "point": [0.4, -0.25, 0.45], "role": "mount", "stiffness": { "diagonal": [1e5, 1e5, 3e5] } }
+  ]
+}"#;
+
+/// The built binary draws one mode, and every mode with a contact sheet.
+#[test]
+fn cli_renders_mode_and_contact_sheet() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let model = dir.path().join("tiny.json");
+    std::fs::write(&model, TINY_JSON).expect("write model");
+    let out = dir.path().join("mode1.png");
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_modescope"))
+        .arg("render")
+        .arg(&model)
+        .args([
+            "--mode", "1", "--size", "400x300", "--view", "front", "--out",
+        ])
+        .arg(&out)
+        .status()
+        .expect("run modescope");
+    assert!(status.success(), "modescope render --mode 1 failed");
+    let img = image::open(&out).expect("png").to_rgba8();
+    assert_eq!(img.width(), 400);
+    assert!(img.height() > 300, "the caption band adds to the height");
+
+    let sheet_dir = dir.path().join("sheet");
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_modescope"))
+        .arg("render")
+        .arg(&model)
+        .args(["--all-modes", "--size", "240x180", "--out-dir"])
+        .arg(&sheet_dir)
+        .status()
+        .expect("run modescope");
+    assert!(status.success(), "modescope render --all-modes failed");
+    for i in 1..=6 {
+        assert!(
+            sheet_dir.join(format!("mode_{i:02}.png")).exists(),
+            "mode_{i:02}.png missing"
+        );
+    }
+    let sheet = image::open(sheet_dir.join("contact_sheet.png"))
+        .expect("sheet")
+        .to_rgba8();
+    assert!(sheet.width() > 3 * 240 && sheet.height() > 2 * 180);
+
+    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_modescope"))
+        .arg("render")
+        .arg(&model)
+        .args(["--mode", "99", "--out"])
+        .arg(dir.path().join("x.png"))
+        .output()
+        .expect("run modescope");
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("mode 99"));
+}

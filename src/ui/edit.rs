@@ -1,0 +1,314 @@
+//! The numbers a user can slide, as edits of the model file as written
+//! ([`RawModel`]): every entry of a connection's `diagonal` form (N/m for
+//! translations, N·m/rad for rotations), a scale factor for every other
+//! form (all its stiffness numbers multiplied alike), and the floor
+//! condition with its stiffness. The file's value (the one loaded or last
+//! saved) is the reference for ranges and for reset.
+
+use serde_json::{json, Value};
+
+use crate::model::{Connection, Model, RawFloor, RawModel, StiffnessForm};
+
+/// What a parameter changes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ParamKind {
+    /// Entry `i` of a top-level `{"diagonal": [...]}` form.
+    Entry(usize),
+    /// A factor on every stiffness number of the form, relative to the
+    /// file's form.
+    Scale,
+    /// Entry `i` of the floor's `{"diagonal": [kx, ky, kz]}` stiffness.
+    Floor(usize),
+}
+
+/// One adjustable number.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Param {
+    /// Connection index (unused for the floor).
+    pub connection: usize,
+    /// What it changes.
+    pub kind: ParamKind,
+    /// The label of its slider, unique in the panel: `"stage_cone kz"`,
+    /// `"stage_cone ×"`, `"floor kz"`.
+    pub label: String,
+    /// Unit shown beside the number.
+    pub unit: &'static str,
+}
+
+const ENTRY_NAMES: [&str; 6] = ["kx", "ky", "kz", "krx", "kry", "krz"];
+
+/// Default floor stiffness when the user picks `compliant` on a file that
+/// has none, N/m per direction (a concrete slab on soil).
+pub const DEFAULT_FLOOR_N_PER_M: f64 = 5.0e8;
+
+impl Param {
+    /// Whether the value is a stiffness (log slider in N/m) rather than a
+    /// factor.
+    pub fn is_factor(&self) -> bool {
+        self.kind == ParamKind::Scale
+    }
+
+    /// The value in `raw`, relative to `base` (the file) for a scale
+    /// factor; `None` when the form has no such number.
+    pub fn value(&self, raw: &RawModel, base: &RawModel) -> Option<f64> {
+        match self.kind {
+            ParamKind::Entry(i) => raw
+                .connections
+                .get(self.connection)?
+                .stiffness
+                .get("diagonal")?
+                .get(i)?
+                .as_f64(),
+            ParamKind::Floor(i) => raw
+                .floor
+                .as_ref()?
+                .stiffness
+                .as_ref()?
+                .get("diagonal")?
+                .get(i)?
+                .as_f64(),
+            ParamKind::Scale => {
+                let cur = &raw.connections.get(self.connection)?.stiffness;
+                let file = &base.connections.get(self.connection)?.stiffness;
+                Some(ratio(cur, file).unwrap_or(1.0))
+            }
+        }
+    }
+
+    /// The file's value (the reference for reset): the entry in `base`, or
+    /// 1 for a factor.
+    pub fn file_value(&self, base: &RawModel) -> Option<f64> {
+        match self.kind {
+            ParamKind::Scale => Some(1.0),
+            _ => self.value(base, base),
+        }
+    }
+
+    /// Writes `value` into `raw`. A factor scales the file's form (from
+    /// `base`; a component form is replaced by its evaluated matrix, from
+    /// `model`, times the factor, and restored when the factor is 1).
+    pub fn set(&self, raw: &mut RawModel, base: &RawModel, model: Option<&Model>, value: f64) {
+        match self.kind {
+            ParamKind::Entry(i) => {
+                if let Some(slot) = raw
+                    .connections
+                    .get_mut(self.connection)
+                    .and_then(|c| c.stiffness.get_mut("diagonal"))
+                    .and_then(|d| d.get_mut(i))
+                {
+                    *slot = json!(value);
+                }
+            }
+            ParamKind::Floor(i) => {
+                let floor = raw.floor.get_or_insert_with(|| RawFloor {
+                    condition: "compliant".into(),
+                    stiffness: None,
+                    extra: Default::default(),
+                });
+                let stiffness = floor.stiffness.get_or_insert_with(|| json!({"diagonal": [DEFAULT_FLOOR_N_PER_M, DEFAULT_FLOOR_N_PER_M, DEFAULT_FLOOR_N_PER_M]}));
+                if let Some(slot) = stiffness.get_mut("diagonal").and_then(|d| d.get_mut(i)) {
+                    *slot = json!(value);
+                }
+            }
+            ParamKind::Scale => {
+                let (Some(conn), Some(file)) = (
+                    raw.connections.get_mut(self.connection),
+                    base.connections.get(self.connection),
+                ) else {
+                    return;
+                };
+                if (value - 1.0).abs() < 1e-12 {
+                    conn.stiffness = file.stiffness.clone();
+                    return;
+                }
+                let reference = if file.stiffness.get("component").is_some() {
+                    model
+                        .and_then(|m| m.connections.get(self.connection))
+                        .and_then(evaluated_matrix)
+                } else {
+                    Some(file.stiffness.clone())
+                };
+                if let Some(mut v) = reference {
+                    scale_form(&mut v, value);
+                    conn.stiffness = v;
+                }
+            }
+        }
+    }
+}
+
+/// The parameters of one connection (empty for an exact constraint).
+pub fn connection_params(index: usize, conn: &Connection, base: &RawModel) -> Vec<Param> {
+    let Some(raw) = base.connections.get(index) else {
+        return Vec::new();
+    };
+    if conn.stiffness.is_rigid() && raw.stiffness.get("rigid").is_some() {
+        return Vec::new();
+    }
+    match raw.stiffness.get("diagonal").and_then(Value::as_array) {
+        Some(entries) => (0..entries.len().min(6))
+            .map(|i| Param {
+                connection: index,
+                kind: ParamKind::Entry(i),
+                label: format!("{} {}", raw.name, ENTRY_NAMES[i]),
+                unit: if i < 3 { "N/m" } else { "N·m/rad" },
+            })
+            .collect(),
+        None => vec![Param {
+            connection: index,
+            kind: ParamKind::Scale,
+            label: format!("{} ×", raw.name),
+            unit: "",
+        }],
+    }
+}
+
+/// The floor stiffness parameters (`floor kx`, `floor ky`, `floor kz`) when
+/// the floor is compliant with a 3-entry diagonal stiffness.
+pub fn floor_params(raw: &RawModel) -> Vec<Param> {
+    let n = raw
+        .floor
+        .as_ref()
+        .and_then(|f| f.stiffness.as_ref())
+        .and_then(|s| s.get("diagonal"))
+        .and_then(Value::as_array)
+        .map_or(0, |a| a.len().min(6));
+    (0..n)
+        .map(|i| Param {
+            connection: 0,
+            kind: ParamKind::Floor(i),
+            label: format!("floor {}", ENTRY_NAMES[i]),
+            unit: if i < 3 { "N/m" } else { "N·m/rad" },
+        })
+        .collect()
+}
+
+/// The floor conditions offered, with their words in the panel.
+pub const FLOOR_CONDITIONS: [(&str, &str); 4] = [
+    ("as_modeled", "as modelled"),
+    ("free", "free"),
+    ("bolted", "bolted"),
+    ("compliant", "compliant"),
+];
+
+/// The floor condition written in `raw` (`as_modeled` when absent).
+pub fn floor_condition(raw: &RawModel) -> &str {
+    raw.floor
+        .as_ref()
+        .map_or("as_modeled", |f| f.condition.as_str())
+}
+
+/// Sets the floor condition; `compliant` gets a default stiffness when the
+/// file has none.
+pub fn set_floor_condition(raw: &mut RawModel, condition: &str) {
+    let floor = raw.floor.get_or_insert_with(|| RawFloor {
+        condition: String::new(),
+        stiffness: None,
+        extra: Default::default(),
+    });
+    floor.condition = condition.to_string();
+    if condition == "compliant" && floor.stiffness.is_none() {
+        floor.stiffness = Some(
+            json!({"diagonal": [DEFAULT_FLOOR_N_PER_M, DEFAULT_FLOOR_N_PER_M, DEFAULT_FLOOR_N_PER_M]}),
+        );
+    }
+}
+
+/// `{"matrix": K, "axes": R}` of a connection whose form was evaluated to
+/// a matrix (a component).
+fn evaluated_matrix(conn: &Connection) -> Option<Value> {
+    let StiffnessForm::Matrix { k, axes } = &conn.stiffness else {
+        return None;
+    };
+    let rows: Vec<Vec<f64>> = (0..k.nrows())
+        .map(|i| (0..k.ncols()).map(|j| k[(i, j)]).collect())
+        .collect();
+    let mut v = json!({ "matrix": rows });
+    if let Some(r) = axes {
+        let rows: Vec<Vec<f64>> = (0..3)
+            .map(|i| (0..3).map(|j| r[(i, j)]).collect())
+            .collect();
+        v["axes"] = json!(rows);
+    }
+    Some(v)
+}
+
+/// Multiplies every stiffness number of a form by `factor` (not its axes,
+/// direction or constraints).
+pub fn scale_form(v: &mut Value, factor: f64) {
+    let Some(obj) = v.as_object_mut() else { return };
+    for (key, val) in obj.iter_mut() {
+        match key.as_str() {
+            "diagonal" | "matrix" | "axial" => scale_numbers(val, factor),
+            "series" | "parallel" => {
+                if let Some(members) = val.as_array_mut() {
+                    members.iter_mut().for_each(|m| scale_form(m, factor));
+                }
+            }
+            _ => {}
+        }
+    }
+}
+
+fn scale_numbers(v: &mut Value, factor: f64) {
+    match v {
+        Value::Number(n) => {
+            if let Some(x) = n.as_f64() {
+                *v = json!(x * factor);
+            }
+        }
+        Value::Array(a) => a.iter_mut().for_each(|x| scale_numbers(x, factor)),
+        _ => {}
+    }
+}
+
+/// The first non-zero stiffness number of a form, depth first.
+fn first_number(v: &Value) -> Option<f64> {
+    fn numbers(v: &Value) -> Option<f64> {
+        match v {
+            Value::Number(n) => n.as_f64().filter(|x| *x != 0.0),
+            Value::Array(a) => a.iter().find_map(numbers),
+            _ => None,
+        }
+    }
+    let obj = v.as_object()?;
+    for (key, val) in obj {
+        let found = match key.as_str() {
+            "diagonal" | "matrix" | "axial" => numbers(val),
+            "series" | "parallel" => val.as_array().and_then(|m| m.iter().find_map(first_number)),
+            _ => None,
+        };
+        if found.is_some() {
+            return found;
+        }
+    }
+    None
+}
+
+/// The factor between two forms of the same shape (`None` when the shapes
+/// differ or there is no non-zero number).
+fn ratio(current: &Value, file: &Value) -> Option<f64> {
+    let same_kind = current.as_object().map(|o| o.keys().collect::<Vec<_>>())
+        == file.as_object().map(|o| o.keys().collect());
+    if !same_kind {
+        return None;
+    }
+    Some(first_number(current)? / first_number(file)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scaling_touches_stiffness_only() {
+        let mut v = json!({"series": [{"diagonal": [1.0, 2.0, 3.0]}, {"axial": 4.0, "direction": [0, 0, 1]}], "axes": [[1, 0, 0], [0, 1, 0], [0, 0, 1]]});
+        let file = v.clone();
+        scale_form(&mut v, 10.0);
+        assert_eq!(v["series"][0]["diagonal"][2], json!(30.0));
+        assert_eq!(v["series"][1]["axial"], json!(40.0));
+        assert_eq!(v["series"][1]["direction"], json!([0, 0, 1]));
+        assert_eq!(v["axes"], file["axes"]);
+        assert!((ratio(&v, &file).unwrap() - 10.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,226 @@
+//! Pictures for design reviews: a PNG of the 3D view at a chosen size
+//! independent of the window, and an animated GIF of one cycle of the shown
+//! mode. Both are rendered offscreen by the same renderer as the window
+//! (`render::OffscreenRenderer`), with the view's camera, and get the
+//! renderer's caption band (`render::annotate`): model name, mode number,
+//! frequency, floor condition, dominant motion. Exports run on a thread
+//! named `"export"` so the window stays responsive.
+
+use std::path::{Path, PathBuf};
+use std::sync::mpsc::{self, Receiver};
+
+use image::RgbaImage;
+
+use crate::render::annotate;
+use crate::render::offscreen::Colors;
+use crate::render::renderer::gizmo_label_positions;
+use crate::render::{Camera, Layers, OffscreenOptions, OffscreenRenderer, Role, Scene};
+use crate::solve::Mode;
+
+/// PNG or GIF.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ExportKind {
+    /// One still picture at the current phase.
+    Png,
+    /// One cycle, `frames` pictures.
+    Gif,
+}
+
+/// Everything an export needs, owned (it runs on another thread).
+#[derive(Debug, Clone)]
+pub struct ExportJob {
+    /// PNG or GIF.
+    pub kind: ExportKind,
+    /// The drawing of the model.
+    pub scene: Scene,
+    /// The mode shape, six entries per body (`None`: the model at rest).
+    pub shape: Option<Vec<f64>>,
+    /// The view's camera (kept as the user left it).
+    pub camera: Camera,
+    /// Image size, px.
+    pub size: [u32; 2],
+    /// Display amplitude, fraction of the model size.
+    pub amplitude: f64,
+    /// Phase of a PNG, in [0, 1).
+    pub phase: f64,
+    /// Connection colours.
+    pub colors: Colors,
+    /// What is drawn.
+    pub layers: Layers,
+    /// Caption lines; `None` for no caption band.
+    pub caption: Option<Vec<String>>,
+    /// GIF frames per cycle.
+    pub frames: u32,
+    /// Where the file goes.
+    pub path: PathBuf,
+}
+
+/// The caption of a picture of `mode`: the same words as `modescope render`.
+pub fn caption_lines(model_name: &str, floor: &str, mode: &Mode) -> Vec<String> {
+    let kind = if mode.rigid_body {
+        " (rigid-body mode)"
+    } else {
+        ""
+    };
+    vec![
+        format!(
+            "{model_name} - mode {}: {:.4} Hz{kind}",
+            mode.index, mode.frequency_hz
+        ),
+        format!("floor {floor}; {}", mode.dominant),
+    ]
+}
+
+/// A free file name in `folder`: `NAME_modeNN.EXT`, then `NAME_modeNN_2.EXT`, …
+pub fn export_path(folder: &Path, model_name: &str, mode_index: usize, ext: &str) -> PathBuf {
+    let stem: String = model_name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_lowercase()
+            } else {
+                '_'
+            }
+        })
+        .collect::<String>()
+        .split('_')
+        .filter(|s| !s.is_empty())
+        .take(4)
+        .collect::<Vec<_>>()
+        .join("_");
+    let stem = if stem.is_empty() {
+        "model".to_string()
+    } else {
+        stem
+    };
+    let mut path = folder.join(format!("{stem}_mode{mode_index:02}.{ext}"));
+    let mut n = 2;
+    while path.exists() {
+        path = folder.join(format!("{stem}_mode{mode_index:02}_{n}.{ext}"));
+        n += 1;
+    }
+    path
+}
+
+/// Renders one picture of the job at `phase`, with gizmo labels, legend
+/// and caption.
+pub fn render_picture(
+    renderer: &mut OffscreenRenderer,
+    job: &ExportJob,
+    phase: f64,
+) -> anyhow::Result<RgbaImage> {
+    let scale = if job.size[0] >= 1200 { 2 } else { 1 };
+    let options = OffscreenOptions {
+        size: job.size,
+        camera: Some(job.camera),
+        phase,
+        amplitude: job.amplitude,
+        colors: job.colors.clone(),
+        layers: job.layers,
+        pixels_per_point: scale as f32,
+        ..Default::default()
+    };
+    let mut img = renderer.render(&job.scene, job.shape.as_deref(), &options)?;
+    if job.layers.gizmo {
+        annotate::draw_gizmo_labels(
+            &mut img,
+            gizmo_label_positions(&job.camera, job.size, scale as f32),
+            scale,
+        );
+    }
+    match &job.colors {
+        Colors::Role => {
+            let roles: Vec<Role> = Role::ALL
+                .into_iter()
+                .filter(|r| job.scene.connections.iter().any(|c| c.role == *r))
+                .collect();
+            annotate::draw_role_legend(&mut img, &roles, scale);
+        }
+        Colors::Scalar(_) => annotate::draw_scalar_legend(&mut img, "strain energy", scale),
+    }
+    Ok(match &job.caption {
+        Some(lines) => annotate::add_caption(&img, lines, scale),
+        None => img,
+    })
+}
+
+/// Runs an export to the end on this thread; returns what was written.
+pub fn run_export(job: &ExportJob) -> anyhow::Result<String> {
+    use anyhow::Context;
+    let mut renderer = OffscreenRenderer::new()?;
+    if let Some(dir) = job.path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating `{}`", dir.display()))?;
+    }
+    match job.kind {
+        ExportKind::Png => {
+            let img = render_picture(&mut renderer, job, job.phase)?;
+            let mut bytes = Vec::new();
+            img.write_to(
+                &mut std::io::Cursor::new(&mut bytes),
+                image::ImageFormat::Png,
+            )?;
+            crate::model::write_atomic(&job.path, &bytes)?;
+            Ok(format!(
+                "saved {} ({}×{} px)",
+                job.path.display(),
+                img.width(),
+                img.height()
+            ))
+        }
+        ExportKind::Gif => {
+            let frames = job.frames.clamp(2, 240);
+            let pictures = (0..frames)
+                .map(|k| render_picture(&mut renderer, job, k as f64 / frames as f64))
+                .collect::<anyhow::Result<Vec<_>>>()?;
+            let (w, h) = pictures.first().map_or((1, 1), |p| {
+                (
+                    p.width().min(u16::MAX as u32) as u16,
+                    p.height().min(u16::MAX as u32) as u16,
+                )
+            });
+            let size = (w, h);
+            let mut bytes = Vec::new();
+            {
+                let mut encoder = gif::Encoder::new(&mut bytes, w, h, &[])?;
+                encoder.set_repeat(gif::Repeat::Infinite)?;
+                for img in pictures {
+                    let mut pixels = img.into_raw();
+                    let mut frame = gif::Frame::from_rgba_speed(w, h, &mut pixels, 10);
+                    // One cycle lasts about one second.
+                    frame.delay = (100 / frames).max(2) as u16;
+                    encoder.write_frame(&frame)?;
+                }
+            }
+            crate::model::write_atomic(&job.path, &bytes)?;
+            Ok(format!(
+                "saved {} ({} frames, {}×{} px)",
+                job.path.display(),
+                frames,
+                size.0,
+                size.1
+            ))
+        }
+    }
+}
+
+/// Starts an export on the `"export"` thread; the answer (what was written,
+/// or why not) arrives on the returned channel and `waker` is called.
+pub fn spawn_export(
+    job: ExportJob,
+    waker: Box<dyn Fn() + Send>,
+) -> Receiver<Result<String, String>> {
+    let (tx, rx) = mpsc::channel();
+    let spawned = std::thread::Builder::new()
+        .name("export".into())
+        .spawn(move || {
+            let out = run_export(&job).map_err(|e| format!("{e:#}"));
+            let _ = tx.send(out);
+            waker();
+        });
+    if let Err(e) = spawned {
+        let (tx, rx2) = mpsc::channel();
+        let _ = tx.send(Err(format!("cannot start the export thread: {e}")));
+        return rx2;
+    }
+    rx
+}

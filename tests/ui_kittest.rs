@@ -1,0 +1,218 @@
+//! The app's panel driven through its widget labels with egui_kittest:
+//! stiffness sliders, the floor condition, undo, invalid edits, and the
+//! PNG/GIF export. Solves run inline, so a result is on screen in the frame
+//! after the edit; the expected numbers come from `modescope::solve` on the
+//! same edited model.
+
+use std::time::Duration;
+
+use egui::accesskit::Role;
+use egui_kittest::kittest::{by, Queryable};
+use egui_kittest::Harness;
+use modescope::model::{validate, Floor, RawModel};
+use modescope::solve::{solve, ModeSet};
+use modescope::ui::modes_ui::mode_row_text;
+use modescope::ui::{App, AppState};
+
+fn harness() -> Harness<'static, App> {
+    let mut state = AppState::example(None).expect("the built-in example loads");
+    assert!(state.is_inline());
+    state.view.playing = false;
+    let app = App::new(state);
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1400.0, 900.0))
+        .build_ui_state(|ui, app: &mut App| app.ui(ui), app);
+    h.run();
+    h
+}
+
+fn solve_raw(raw: &RawModel) -> ModeSet {
+    let (model, _) = validate(raw, "test").expect("valid");
+    solve(&model).expect("solves")
+}
+
+/// The first connection with a diagonal form and its kz entry.
+fn first_diagonal(raw: &RawModel) -> (usize, String) {
+    let i = raw
+        .connections
+        .iter()
+        .position(|c| c.stiffness.get("diagonal").is_some())
+        .expect("a diagonal form");
+    (i, raw.connections[i].name.clone())
+}
+
+fn shown_label(modes: &ModeSet, i: usize) -> String {
+    format!(
+        "shown: mode {} at {:.3} Hz",
+        modes.modes[i].index, modes.modes[i].frequency_hz
+    )
+}
+
+#[test]
+fn stiffness_slider_changes_the_frequency_as_the_core_says() {
+    let mut h = harness();
+    let file = h.state().state.doc.file.clone();
+    let (ci, name) = first_diagonal(&file);
+    let selected = h.state().state.selected_mode;
+    let before = solve_raw(&file);
+    h.get_by_label(&shown_label(&before, selected));
+
+    // Open the connection's group and set kz to four times the file's value.
+    h.get_by_label_contains(&format!("{name}  ("))
+        .click_accesskit();
+    h.run();
+    let kz0 = file.connections[ci].stiffness["diagonal"][2]
+        .as_f64()
+        .unwrap();
+    let label = format!("{name} kz");
+    h.get(by().label(&label).role(Role::Slider))
+        .set_value_accesskit(4.0 * kz0);
+    h.run();
+
+    let mut edited = file.clone();
+    edited.connections[ci].stiffness["diagonal"][2] = serde_json::json!(4.0 * kz0);
+    let expected = solve_raw(&edited);
+    let got = h.state().state.solution.clone().expect("solved");
+    for (a, b) in got.modes.modes.iter().zip(&expected.modes) {
+        assert!(
+            (a.frequency_hz - b.frequency_hz).abs() <= 1e-9 * b.frequency_hz.max(1.0),
+            "{} vs {}",
+            a.frequency_hz,
+            b.frequency_hz
+        );
+    }
+    // What is on screen is the core's number for the edited model.
+    h.get_by_label(&shown_label(&expected, selected));
+    // A stiffer spring never lowers a frequency.
+    let sum = |m: &ModeSet| m.modes.iter().map(|m| m.frequency_hz).sum::<f64>();
+    assert!(sum(&expected) > sum(&before));
+    // The sweep now has the file's point and the new one.
+    assert_eq!(h.state().state.sweep.label, format!("{name} kz"));
+    assert_eq!(h.state().state.sweep.points.len(), 2);
+
+    // Ctrl+Z brings the file's value and modes back; Ctrl+Y re-applies.
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.run();
+    assert_eq!(h.state().state.doc.raw, file);
+    h.get_by_label(&shown_label(&before, selected));
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Y);
+    h.run();
+    h.get_by_label(&shown_label(&expected, selected));
+}
+
+#[test]
+fn bolting_the_floor_changes_the_mode_list() {
+    let mut h = harness();
+    let file = h.state().state.doc.file.clone();
+    let as_modeled = solve_raw(&file);
+    for m in &as_modeled.modes {
+        h.get_by_label(&mode_row_text(m));
+    }
+    h.get_by_label("bolted").click();
+    h.run();
+    let (model, _) = validate(&file, "test").unwrap();
+    let bolted = solve(&model.with_floor(Floor::Bolted)).unwrap();
+    assert_eq!(
+        h.state().state.solution.as_ref().unwrap().modes.floor,
+        "bolted"
+    );
+    for m in &bolted.modes {
+        h.get_by_label(&mode_row_text(m));
+    }
+    // Bolting the isolators stiffens the lowest elastic mode.
+    let low = |s: &ModeSet| s.elastic().next().unwrap().frequency_hz;
+    assert!(
+        low(&bolted) > 1.5 * low(&as_modeled),
+        "{} vs {}",
+        low(&bolted),
+        low(&as_modeled)
+    );
+    assert!(h
+        .query_by_label(&mode_row_text(&as_modeled.modes[0]))
+        .is_none());
+    // Free: six rigid-body modes, marked as such.
+    h.get_by_label("free").click();
+    h.run();
+    let rigid = h.query_all_by_label_contains("[rigid body]").count();
+    assert_eq!(rigid, 6);
+}
+
+#[test]
+fn an_invalid_edit_shows_the_problem_and_keeps_the_last_good_modes() {
+    let mut h = harness();
+    let good = h.state().state.solution.clone().unwrap();
+    let mut raw = h.state().state.doc.raw.clone();
+    raw.bodies[0].mass = -3.0;
+    h.state_mut().state.edit(raw, "bad mass", None);
+    h.run();
+    h.get_by_label_contains("cannot be solved");
+    h.get_by_label_contains("bodies[0]");
+    let still = h.state().state.solution.clone().unwrap();
+    assert!(
+        std::sync::Arc::ptr_eq(&good, &still),
+        "the last good modes stay"
+    );
+    h.get_by_label("Undo").click();
+    h.run();
+    assert!(h.query_by_label_contains("cannot be solved").is_none());
+    assert!(!h.state().state.doc.dirty());
+}
+
+#[test]
+fn saving_is_atomic_and_clears_the_unsaved_mark() {
+    let mut h = harness();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("edited.json");
+    let mut raw = h.state().state.doc.raw.clone();
+    raw.name = Some("edited".into());
+    h.state_mut().state.edit(raw.clone(), "rename", None);
+    h.run();
+    h.get_by_label_contains("(unsaved edits)");
+    h.state_mut().state.save_as_text = path.display().to_string();
+    h.run();
+    h.get_by_label("Save as").click();
+    h.run();
+    assert!(h.query_by_label_contains("(unsaved edits)").is_none());
+    let back = modescope::model::load(&path).unwrap();
+    assert_eq!(back.raw, raw);
+}
+
+#[test]
+fn screenshots_and_gifs_have_the_chosen_size() {
+    let mut h = harness();
+    let dir = tempfile::tempdir().unwrap();
+    {
+        let s = &mut h.state_mut().state;
+        s.export.folder = dir.path().display().to_string();
+        s.export.width = 320;
+        s.export.height = 200;
+        s.export.gif_frames = 4;
+    }
+    h.key_press(egui::Key::F12);
+    h.run();
+    h.get_by_label("GIF").click();
+    h.run();
+    h.state_mut().finish_exports(Duration::from_secs(120));
+    let mut files: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    assert_eq!(files.len(), 2, "{files:?} ({})", h.state().state.status);
+    let png = files
+        .iter()
+        .find(|p| p.extension().is_some_and(|e| e == "png"))
+        .unwrap();
+    let img = image::open(png).unwrap();
+    assert_eq!(img.width(), 320);
+    assert!(
+        img.height() > 200,
+        "the caption band sits above the 200 px picture"
+    );
+    let gif = files
+        .iter()
+        .find(|p| p.extension().is_some_and(|e| e == "gif"))
+        .unwrap();
+    let bytes = std::fs::read(gif).unwrap();
+    assert!(bytes.starts_with(b"GIF89a"));
+}

@@ -1,0 +1,191 @@
+//! The solver thread: the latest request wins, stale work is dropped,
+//! results arrive in generation order, tasks report progress and stop when
+//! cancelled.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use modescope::model::{parse_raw, RawModel};
+use modescope::worker::{Outcome, Request, SolveRequest, Worker};
+
+/// A vertical chain of `n` bodies on springs of `k` N/m (6×6 diagonal), the
+/// first one to ground.
+fn chain(n: usize, k: f64) -> RawModel {
+    let bodies: Vec<String> = (0..n)
+        .map(|i| format!(r#"{{"name": "b{i}", "mass": 10.0, "com": [0, 0, {}], "inertia": [1.0, 1.2, 1.4]}}"#, i as f64 * 0.3))
+        .collect();
+    let conns: Vec<String> = (0..n)
+        .map(|i| {
+            let a = if i == 0 { "ground".to_string() } else { format!("b{}", i - 1) };
+            format!(
+                r#"{{"name": "s{i}", "bodies": ["{a}", "b{i}"], "point": [0.1, 0.05, {}], "stiffness": {{"diagonal": [{k}, {k}, {k}, 1e4, 1e4, 1e4]}}}}"#,
+                i as f64 * 0.3 - 0.15
+            )
+        })
+        .collect();
+    let text = format!(
+        r#"{{"format": "modescope-model/1", "name": "chain", "bodies": [{}], "connections": [{}]}}"#,
+        bodies.join(","),
+        conns.join(",")
+    );
+    parse_raw(&text, "chain.json").expect("chain parses")
+}
+
+fn solve_request(raw: RawModel) -> Request {
+    Request::Solve(SolveRequest {
+        raw: Arc::new(raw),
+        file: "chain.json".into(),
+        with_static: true,
+    })
+}
+
+fn spawn_counting() -> (Worker, Arc<AtomicUsize>) {
+    let wakes = Arc::new(AtomicUsize::new(0));
+    let w = Arc::clone(&wakes);
+    let worker = Worker::spawn(Box::new(move || {
+        w.fetch_add(1, Ordering::SeqCst);
+    }))
+    .expect("thread starts");
+    (worker, wakes)
+}
+
+#[test]
+fn stale_requests_are_dropped_and_results_arrive_in_order() {
+    let (worker, wakes) = spawn_counting();
+    let mut last = 0;
+    for i in 0..100 {
+        last = worker.post(solve_request(chain(40, 1e6 * (1.0 + i as f64 / 100.0))));
+    }
+    let mut seen = Vec::new();
+    let mut last_solved = None;
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while Instant::now() < deadline {
+        let Some(reply) = worker.recv_timeout(Duration::from_millis(200)) else {
+            continue;
+        };
+        seen.push(reply.generation);
+        if reply.generation == last {
+            last_solved = Some(reply);
+            break;
+        }
+    }
+    let reply = last_solved.expect("the last request's result arrives");
+    assert!(
+        seen.windows(2).all(|w| w[0] < w[1]),
+        "generations strictly increase: {seen:?}"
+    );
+    assert!(
+        worker.started() < 20,
+        "{} of 100 requests were started",
+        worker.started()
+    );
+    assert!(seen.len() <= worker.started());
+    assert!(wakes.load(Ordering::SeqCst) >= seen.len());
+    let Outcome::Solved(s) = reply.outcome else {
+        panic!("expected modes, got {:?}", reply.outcome)
+    };
+    // The last posted stiffness is the one solved.
+    let k = s.raw.connections[0].stiffness["diagonal"][0]
+        .as_f64()
+        .unwrap();
+    assert!((k - 1e6 * 1.99).abs() < 1e-3, "solved k = {k}");
+    assert_eq!(s.modes.modes.len(), 6 * 40);
+    assert!(matches!(s.statics, Some(Ok(_))));
+}
+
+#[test]
+fn invalid_models_come_back_as_problems() {
+    let (worker, _) = spawn_counting();
+    let mut raw = chain(2, 1e6);
+    raw.bodies[1].mass = -1.0;
+    let g = worker.post(solve_request(raw));
+    let reply = worker
+        .recv_timeout(Duration::from_secs(20))
+        .expect("a reply");
+    assert_eq!(reply.generation, g);
+    let Outcome::Invalid(e) = reply.outcome else {
+        panic!("expected problems, got {:?}", reply.outcome)
+    };
+    assert!(
+        e.problems().iter().any(|p| p.path.contains("bodies[1]")),
+        "{e}"
+    );
+}
+
+#[test]
+fn tasks_report_progress_and_stop_when_superseded() {
+    let (worker, _) = spawn_counting();
+    let iterations = Arc::new(AtomicUsize::new(0));
+    let it = Arc::clone(&iterations);
+    let g_task = worker.post(Request::Task {
+        label: "long".into(),
+        run: Box::new(move |ctx| {
+            for i in 0..10_000 {
+                if ctx.is_cancelled() {
+                    return Err("cancelled".into());
+                }
+                it.fetch_add(1, Ordering::SeqCst);
+                ctx.progress(i as f64 / 10_000.0, format!("step {i}"));
+                std::thread::sleep(Duration::from_millis(1));
+            }
+            Ok(Box::new(42u32))
+        }),
+    });
+    // Wait for the first progress message, then supersede the task.
+    let first = worker
+        .recv_timeout(Duration::from_secs(20))
+        .expect("progress");
+    assert_eq!(first.generation, g_task);
+    assert!(matches!(first.outcome, Outcome::Progress { .. }));
+    let g_solve = worker.post(solve_request(chain(3, 1e6)));
+    let deadline = Instant::now() + Duration::from_secs(20);
+    let mut got_solve = false;
+    while Instant::now() < deadline && !got_solve {
+        if let Some(r) = worker.recv_timeout(Duration::from_millis(100)) {
+            assert!(
+                !matches!(r.outcome, Outcome::TaskDone(_)),
+                "a superseded task never reports done"
+            );
+            got_solve = r.generation == g_solve;
+        }
+    }
+    assert!(got_solve, "the solve after the task arrives");
+    assert!(
+        iterations.load(Ordering::SeqCst) < 10_000,
+        "the task stopped early"
+    );
+
+    // A task left alone finishes, and its value can be downcast.
+    let g = worker.post(Request::Task {
+        label: "short".into(),
+        run: Box::new(|_| Ok(Box::new(7u32))),
+    });
+    let r = worker.recv_timeout(Duration::from_secs(20)).expect("done");
+    assert_eq!(r.generation, g);
+    let Outcome::TaskDone(Ok(v)) = r.outcome else {
+        panic!("expected a value")
+    };
+    assert_eq!(v.downcast_ref::<u32>(), Some(&7));
+}
+
+#[test]
+fn cancel_drops_the_waiting_request() {
+    let (worker, _) = spawn_counting();
+    // Keep the thread busy (deaf to cancellation for a while), queue a
+    // solve behind it, cancel both.
+    worker.post(Request::Task {
+        label: "busy".into(),
+        run: Box::new(|_| {
+            std::thread::sleep(Duration::from_millis(300));
+            Err("done".into())
+        }),
+    });
+    std::thread::sleep(Duration::from_millis(50));
+    worker.post(solve_request(chain(2, 1e6)));
+    worker.cancel();
+    assert!(
+        worker.recv_timeout(Duration::from_millis(300)).is_none(),
+        "nothing comes back after cancel"
+    );
+}

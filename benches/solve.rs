@@ -12,7 +12,9 @@ fn bench(c: &mut Criterion) {
     for n in [4, 50, 500] {
         let model = plate_row(n);
         group.sample_size(if n >= 500 { 10 } else { 30 });
-        group.bench_function(format!("{n}_bodies"), |b| b.iter(|| solve(&model).map(|s| s.modes.len())));
+        group.bench_function(format!("{n}_bodies"), |b| {
+            b.iter(|| solve(&model).map(|s| s.modes.len()))
+        });
     }
     group.finish();
 }

@@ -16,9 +16,13 @@ fn main() -> std::io::Result<()> {
         let model = plate_row(n);
         let asm = assemble(&model).map_err(|e| std::io::Error::other(e.1))?;
         for (name, m) in [("M", &asm.mass), ("K", &asm.stiffness)] {
-            let mut f = std::io::BufWriter::new(std::fs::File::create(dir.join(format!("{name}_{n}.txt")))?);
+            let mut f = std::io::BufWriter::new(std::fs::File::create(
+                dir.join(format!("{name}_{n}.txt")),
+            )?);
             for i in 0..m.nrows() {
-                let row: Vec<String> = (0..m.ncols()).map(|j| format!("{:.17e}", m[(i, j)])).collect();
+                let row: Vec<String> = (0..m.ncols())
+                    .map(|j| format!("{:.17e}", m[(i, j)]))
+                    .collect();
                 writeln!(f, "{}", row.join(" "))?;
             }
         }
@@ -26,10 +30,15 @@ fn main() -> std::io::Result<()> {
         let t = Instant::now();
         let mut f1 = 0.0;
         for _ in 0..reps {
-            f1 = solve(&model).map(|s| s.modes[0].frequency_hz).unwrap_or(f64::NAN);
+            f1 = solve(&model)
+                .map(|s| s.modes[0].frequency_hz)
+                .unwrap_or(f64::NAN);
         }
         let ms = t.elapsed().as_secs_f64() * 1e3 / reps as f64;
-        println!("modescope n_bodies={n} dof={} solve_ms={ms:.3} f1_hz={f1:.6}", 6 * n);
+        println!(
+            "modescope n_bodies={n} dof={} solve_ms={ms:.3} f1_hz={f1:.6}",
+            6 * n
+        );
     }
     Ok(())
 }

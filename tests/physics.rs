@@ -17,11 +17,22 @@ fn model(v: Value) -> Model {
 }
 
 fn elastic_hz(m: &Model) -> Vec<f64> {
-    solve(m).unwrap().modes.iter().filter(|m| !m.rigid_body).map(|m| m.frequency_hz).collect()
+    solve(m)
+        .unwrap()
+        .modes
+        .iter()
+        .filter(|m| !m.rigid_body)
+        .map(|m| m.frequency_hz)
+        .collect()
 }
 
 fn all_hz(m: &Model) -> Vec<f64> {
-    solve(m).unwrap().modes.iter().map(|m| m.frequency_hz).collect()
+    solve(m)
+        .unwrap()
+        .modes
+        .iter()
+        .map(|m| m.frequency_hz)
+        .collect()
 }
 
 fn close(a: f64, b: f64, rel: f64) -> bool {
@@ -42,7 +53,14 @@ fn mass_on_a_spring_has_sqrt_k_over_m() {
                           "stiffness": { "diagonal": [k, k, k, kr, kr, kr] } }]
     }));
     let f = all_hz(&md);
-    let mut expect = [hz(kr / j), hz(kr / j), hz(kr / j), hz(k / m), hz(k / m), hz(k / m)];
+    let mut expect = [
+        hz(kr / j),
+        hz(kr / j),
+        hz(kr / j),
+        hz(k / m),
+        hz(k / m),
+        hz(k / m),
+    ];
     expect.sort_by(f64::total_cmp);
     for (g, e) in f.iter().zip(&expect) {
         assert!(close(*g, *e, 1e-10), "{f:?} vs {expect:?}");
@@ -54,7 +72,10 @@ fn block_on_four_springs(h: f64) -> (Model, [f64; 6]) {
     let (a, b) = (0.6, 0.4);
     let (kh, kv) = (2.0e5, 8.0e5);
     let mut conns = Vec::new();
-    for (i, (sx, sy)) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)].iter().enumerate() {
+    for (i, (sx, sy)) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)]
+        .iter()
+        .enumerate()
+    {
         conns.push(json!({ "name": format!("spring{i}"), "bodies": ["ground", "block"],
             "point": [sx * a, sy * b, 0.0], "role": "isolator", "stiffness": { "diagonal": [kh, kh, kv] } }));
     }
@@ -83,10 +104,22 @@ fn block_on_four_springs_matches_closed_form() {
     let mut expect = vec![4.0 * kv / m, 4.0 * kh * (a * a + b * b) / jz];
     // x translation coupled with rotation about y: the springs sit h below
     // the centre of mass, so x − h θy stretches them.
-    let (l1, l2) = two_by_two(4.0 * kh, -4.0 * kh * h, 4.0 * kh * h * h + 4.0 * kv * a * a, m, jy);
+    let (l1, l2) = two_by_two(
+        4.0 * kh,
+        -4.0 * kh * h,
+        4.0 * kh * h * h + 4.0 * kv * a * a,
+        m,
+        jy,
+    );
     expect.extend([l1, l2]);
     // y translation with rotation about x: y + h θx, vertical lever b.
-    let (l1, l2) = two_by_two(4.0 * kh, 4.0 * kh * h, 4.0 * kh * h * h + 4.0 * kv * b * b, m, jx);
+    let (l1, l2) = two_by_two(
+        4.0 * kh,
+        4.0 * kh * h,
+        4.0 * kh * h * h + 4.0 * kv * b * b,
+        m,
+        jx,
+    );
     expect.extend([l1, l2]);
     let mut expect: Vec<f64> = expect.into_iter().map(hz).collect();
     expect.sort_by(f64::total_cmp);
@@ -101,7 +134,11 @@ fn block_with_springs_at_its_height_decouples() {
     let (md, [m, _, _, _, kh, _]) = block_on_four_springs(0.0);
     let f = all_hz(&md);
     let horizontal = hz(4.0 * kh / m);
-    assert_eq!(f.iter().filter(|x| close(**x, horizontal, 1e-9)).count(), 2, "{f:?}");
+    assert_eq!(
+        f.iter().filter(|x| close(**x, horizontal, 1e-9)).count(),
+        2,
+        "{f:?}"
+    );
 }
 
 fn two_body(m1: f64, m2: f64, k1: f64, k2: f64) -> Model {
@@ -129,7 +166,10 @@ fn two_body_system_matches_its_closed_form() {
     let (l1, l2) = two_by_two(k1 + k2, -k2, k2, m1, m2);
     let f = elastic_hz(&md);
     assert_eq!(f.len(), 2, "{f:?}");
-    assert!(close(f[0], hz(l1), 1e-9) && close(f[1], hz(l2), 1e-9), "{f:?}");
+    assert!(
+        close(f[0], hz(l1), 1e-9) && close(f[1], hz(l2), 1e-9),
+        "{f:?}"
+    );
 }
 
 #[test]
@@ -142,7 +182,10 @@ fn two_body_free_to_grounded_ratio_exceeds_one_for_every_mass_ratio() {
         let bolted = elastic_hz(&md.with_floor(Floor::Bolted));
         let ratio_hz = free.last().unwrap() / bolted.last().unwrap();
         let closed = (1.0 + ratio).sqrt();
-        assert!(ratio_hz > 1.0 && close(ratio_hz, closed, 1e-9), "m2/m1 = {ratio}: {ratio_hz} vs {closed}");
+        assert!(
+            ratio_hz > 1.0 && close(ratio_hz, closed, 1e-9),
+            "m2/m1 = {ratio}: {ratio_hz} vs {closed}"
+        );
     }
 }
 
@@ -181,7 +224,10 @@ fn strain_energy_fractions_sum_to_one_and_match_the_eigenvalue() {
         assert!(close(s, 1.0, 1e-9), "mode {}: {s}", m.index);
         let k: f64 = m.kinetic_energy_fraction.iter().sum();
         assert!(close(k, 1.0, 1e-9), "mode {}: {k}", m.index);
-        assert!(m.effective_mass_fraction.iter().all(|x| (-1e-12..=1.0 + 1e-9).contains(x)));
+        assert!(m
+            .effective_mass_fraction
+            .iter()
+            .all(|x| (-1e-12..=1.0 + 1e-9).contains(x)));
     }
     // Effective masses of all modes add up to the whole mass in each
     // translation when nothing is constrained.
@@ -291,7 +337,10 @@ fn statics_share_the_load_of_a_block_on_three_mounts() {
 fn statics_of_a_free_body_is_a_clear_error() {
     let md = random_pair().with_floor(Floor::Free);
     let e = static_solution(&md).unwrap_err().to_string();
-    assert!(e.contains("needs every body held") && e.contains("`a`"), "{e}");
+    assert!(
+        e.contains("needs every body held") && e.contains("`a`"),
+        "{e}"
+    );
 }
 
 #[test]

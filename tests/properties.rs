@@ -28,7 +28,11 @@ impl Rng {
 }
 
 fn rows(m: &Matrix3<f64>) -> Value {
-    json!([[m[(0, 0)], m[(0, 1)], m[(0, 2)]], [m[(1, 0)], m[(1, 1)], m[(1, 2)]], [m[(2, 0)], m[(2, 1)], m[(2, 2)]]])
+    json!([
+        [m[(0, 0)], m[(0, 1)], m[(0, 2)]],
+        [m[(1, 0)], m[(1, 1)], m[(1, 2)]],
+        [m[(2, 0)], m[(2, 1)], m[(2, 2)]]
+    ])
 }
 
 fn v3(v: &Vector3<f64>) -> Value {
@@ -47,8 +51,14 @@ fn random_model(seed: u64, q: &Rotation3<f64>, t: &Vector3<f64>, alpha: f64) -> 
     for i in 0..n {
         let m = r.log(1.0, 500.0);
         let (a, b, c) = (r.range(0.1, 1.0), r.range(0.1, 1.0), r.range(0.05, 0.5));
-        let j_box = Matrix3::from_diagonal(&Vector3::new(b * b + c * c, a * a + c * c, a * a + b * b)) * (m / 12.0);
-        let orient = Rotation3::from_euler_angles(r.range(-3.0, 3.0), r.range(-1.5, 1.5), r.range(-3.0, 3.0));
+        let j_box =
+            Matrix3::from_diagonal(&Vector3::new(b * b + c * c, a * a + c * c, a * a + b * b))
+                * (m / 12.0);
+        let orient = Rotation3::from_euler_angles(
+            r.range(-3.0, 3.0),
+            r.range(-1.5, 1.5),
+            r.range(-3.0, 3.0),
+        );
         let j = orient.matrix() * j_box * orient.matrix().transpose();
         let com = Vector3::new(r.range(-1.0, 1.0), r.range(-1.0, 1.0), r.range(0.0, 1.5));
         coms.push(com);
@@ -57,7 +67,11 @@ fn random_model(seed: u64, q: &Rotation3<f64>, t: &Vector3<f64>, alpha: f64) -> 
     let mut conns = Vec::new();
     let mut add = |name: String, a: String, b: String, p: Vector3<f64>, r: &mut Rng| {
         let kind = (r.next() * 4.0) as usize;
-        let local = Rotation3::from_euler_angles(r.range(-3.0, 3.0), r.range(-1.5, 1.5), r.range(-3.0, 3.0));
+        let local = Rotation3::from_euler_angles(
+            r.range(-3.0, 3.0),
+            r.range(-1.5, 1.5),
+            r.range(-3.0, 3.0),
+        );
         // Local axes as rows; the whole-scene rotation composes as R0 qᵀ.
         let axes = local.matrix() * qm.transpose();
         let k3 = [r.log(1e4, 1e7), r.log(1e4, 1e7), r.log(1e4, 1e7)];
@@ -94,7 +108,11 @@ fn random_model(seed: u64, q: &Rotation3<f64>, t: &Vector3<f64>, alpha: f64) -> 
     for (i, com) in coms.iter().enumerate() {
         // Three ground or chain connections per body hold it in every direction.
         for k in 0..3 {
-            let other = if i == 0 || r.next() < 0.4 { "ground".to_string() } else { format!("b{}", (r.next() * i as f64) as usize) };
+            let other = if i == 0 || r.next() < 0.4 {
+                "ground".to_string()
+            } else {
+                format!("b{}", (r.next() * i as f64) as usize)
+            };
             let p = com + Vector3::new(r.range(-0.5, 0.5), r.range(-0.5, 0.5), r.range(-0.5, 0.2));
             add(format!("c{i}_{k}"), format!("b{i}"), other, p, &mut r);
         }
@@ -107,7 +125,12 @@ fn random_model(seed: u64, q: &Rotation3<f64>, t: &Vector3<f64>, alpha: f64) -> 
 }
 
 fn freqs(m: &Model) -> Vec<f64> {
-    solve(m).unwrap().modes.iter().map(|m| m.frequency_hz).collect()
+    solve(m)
+        .unwrap()
+        .modes
+        .iter()
+        .map(|m| m.frequency_hz)
+        .collect()
 }
 
 proptest! {

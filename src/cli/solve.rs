@@ -41,7 +41,10 @@ pub fn run(args: &SolveArgs) -> anyhow::Result<()> {
     let modes = solve::solve(&m).with_context(|| format!("solving `{}`", args.model.display()))?;
     let statics = solve::static_solution(&m).ok();
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&to_json(&m, &modes, statics.as_ref()))?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&to_json(&m, &modes, statics.as_ref()))?
+        );
     } else {
         print!("{}", table(&m, &modes, statics.as_ref()));
     }
@@ -104,8 +107,19 @@ pub fn to_json(m: &Model, modes: &ModeSet, statics: Option<&StaticSolution>) -> 
 pub fn table(m: &Model, modes: &ModeSet, statics: Option<&StaticSolution>) -> String {
     use std::fmt::Write;
     let mut s = String::new();
-    let _ = writeln!(s, "{} — floor {}, {} bodies, {} connections", m.name, modes.floor, m.bodies.len(), m.connections.len());
-    let _ = writeln!(s, "{:>4}  {:>12}  {:<5}  {:<44}  {}", "mode", "Hz", "", "dominant motion", "most strain energy");
+    let _ = writeln!(
+        s,
+        "{} — floor {}, {} bodies, {} connections",
+        m.name,
+        modes.floor,
+        m.bodies.len(),
+        m.connections.len()
+    );
+    let _ = writeln!(
+        s,
+        "{:>4}  {:>12}  {:<5}  {:<44}  most strain energy",
+        "mode", "Hz", "", "dominant motion"
+    );
     for mode in &modes.modes {
         let strain = if mode.rigid_body {
             String::new()
@@ -128,7 +142,10 @@ pub fn table(m: &Model, modes: &ModeSet, statics: Option<&StaticSolution>) -> St
         );
     }
     if let Some(st) = statics {
-        let _ = writeln!(s, "\nstatic load under gravity (force body a exerts on body b, N):");
+        let _ = writeln!(
+            s,
+            "\nstatic load under gravity (force body a exerts on body b, N):"
+        );
         for l in &st.loads {
             let c = &m.connections[l.connection];
             let _ = writeln!(

@@ -23,7 +23,10 @@ pub struct Loaded {
 
 /// Reads and checks a model file.
 pub fn load(path: &Path) -> Result<Loaded, ModelError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io { path: path.to_path_buf(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
     parse(&text, &path.display().to_string())
 }
 
@@ -31,7 +34,11 @@ pub fn load(path: &Path) -> Result<Loaded, ModelError> {
 pub fn parse(text: &str, file: &str) -> Result<Loaded, ModelError> {
     let raw = parse_raw(text, file)?;
     let (model, warnings) = validate(&raw, file)?;
-    Ok(Loaded { model, raw, warnings })
+    Ok(Loaded {
+        model,
+        raw,
+        warnings,
+    })
 }
 
 /// Parses model text into the file as written, without the format's
@@ -43,8 +50,17 @@ pub fn parse_raw(text: &str, file: &str) -> Result<RawModel, ModelError> {
         let inner = e.into_inner();
         ModelError::Syntax {
             file: file.to_string(),
-            path: if path == "." || path.is_empty() { String::new() } else { format!("{path}: ") },
-            message: inner.to_string().split(" at line ").next().unwrap_or_default().to_string(),
+            path: if path == "." || path.is_empty() {
+                String::new()
+            } else {
+                format!("{path}: ")
+            },
+            message: inner
+                .to_string()
+                .split(" at line ")
+                .next()
+                .unwrap_or_default()
+                .to_string(),
             line: inner.line(),
             column: inner.column(),
         }
@@ -67,8 +83,14 @@ pub fn save(raw: &RawModel, path: &Path) -> Result<(), ModelError> {
 /// Writes bytes to `path` through a temporary file in the same folder and a
 /// rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ModelError> {
-    let io = |source| ModelError::Io { path: path.to_path_buf(), source };
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let io = |source| ModelError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(io)?;
     tmp.write_all(bytes).map_err(io)?;
     tmp.as_file().sync_all().map_err(io)?;
@@ -82,7 +104,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ModelError> {
 pub fn parse_floor_override(name: &str, model: &Model) -> Result<Floor, ModelError> {
     let problem = |m: String| ModelError::Invalid {
         file: "--floor".into(),
-        problems: vec![super::Problem { path: String::new(), message: m }],
+        problems: vec![super::Problem {
+            path: String::new(),
+            message: m,
+        }],
     };
     match name {
         "as_modeled" => Ok(Floor::AsModeled),

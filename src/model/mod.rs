@@ -5,8 +5,8 @@ mod error;
 mod io;
 mod parse_stiffness;
 mod raw;
-pub mod synthetic;
 mod stiffness;
+pub mod synthetic;
 mod types;
 mod validate;
 

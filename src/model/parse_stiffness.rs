@@ -13,7 +13,10 @@ pub struct Problems(pub Vec<Problem>);
 impl Problems {
     /// Records one problem.
     pub fn push(&mut self, path: &str, message: impl Into<String>) {
-        self.0.push(Problem { path: path.to_string(), message: message.into() });
+        self.0.push(Problem {
+            path: path.to_string(),
+            message: message.into(),
+        });
     }
 }
 
@@ -37,27 +40,51 @@ pub fn parse_form(v: &Value, path: &str, out: &mut Problems) -> Option<Stiffness
             || EXTENSION_KEYS.contains(&key.as_str())
             || ["axes", "direction", "note"].contains(&key.as_str());
         if !known {
-            out.push(&format!("{path}.{key}"), format!("unknown field `{key}` in a stiffness form (expected one of {})", FORM_KEYS.join(", ")));
+            out.push(
+                &format!("{path}.{key}"),
+                format!(
+                    "unknown field `{key}` in a stiffness form (expected one of {})",
+                    FORM_KEYS.join(", ")
+                ),
+            );
         }
     }
     let kind = match kinds.as_slice() {
         [one] => *one,
         [] => {
-            out.push(path, format!("stiffness form names none of {} or component", FORM_KEYS.join(", ")));
+            out.push(
+                path,
+                format!(
+                    "stiffness form names none of {} or component",
+                    FORM_KEYS.join(", ")
+                ),
+            );
             return None;
         }
         many => {
-            out.push(path, format!("stiffness form names several kinds at once: {}", many.join(", ")));
+            out.push(
+                path,
+                format!(
+                    "stiffness form names several kinds at once: {}",
+                    many.join(", ")
+                ),
+            );
             return None;
         }
     };
     if obj.contains_key("direction") && kind != "axial" {
-        out.push(&format!("{path}.direction"), "`direction` belongs only to an axial form");
+        out.push(
+            &format!("{path}.direction"),
+            "`direction` belongs only to an axial form",
+        );
     }
     let axes = match obj.get("axes") {
         Some(a) if kind == "axial" || kind == "rigid" => {
             let _ = a;
-            out.push(&format!("{path}.axes"), format!("a `{kind}` form cannot carry `axes`"));
+            out.push(
+                &format!("{path}.axes"),
+                format!("a `{kind}` form cannot carry `axes`"),
+            );
             None
         }
         Some(a) => Some(parse_axes(a, &format!("{path}.axes"), out)?),
@@ -69,13 +96,19 @@ pub fn parse_form(v: &Value, path: &str, out: &mut Problems) -> Option<Stiffness
         "diagonal" => {
             let k = numbers(body, &sub, out)?;
             if k.len() != 3 && k.len() != 6 {
-                out.push(&sub, format!("a diagonal stiffness has 3 or 6 entries, found {}", k.len()));
+                out.push(
+                    &sub,
+                    format!("a diagonal stiffness has 3 or 6 entries, found {}", k.len()),
+                );
                 return None;
             }
             let mut ok = true;
             for (i, x) in k.iter().enumerate() {
                 if *x < 0.0 {
-                    out.push(&format!("{sub}[{i}]"), format!("stiffness must not be negative, found {x}"));
+                    out.push(
+                        &format!("{sub}[{i}]"),
+                        format!("stiffness must not be negative, found {x}"),
+                    );
                     ok = false;
                 }
             }
@@ -99,19 +132,31 @@ pub fn parse_form(v: &Value, path: &str, out: &mut Problems) -> Option<Stiffness
                 out.push(&dpath, "direction has zero length");
                 return None;
             }
-            Some(StiffnessForm::Axial { k, direction: d / n })
+            Some(StiffnessForm::Axial {
+                k,
+                direction: d / n,
+            })
         }
         "rigid" => match body.as_str() {
             Some("translation") => Some(StiffnessForm::Rigid(RigidKind::Translation)),
             Some("all") => Some(StiffnessForm::Rigid(RigidKind::All)),
             _ => {
-                out.push(&sub, format!("`rigid` must be \"translation\" or \"all\", found {body}"));
+                out.push(
+                    &sub,
+                    format!("`rigid` must be \"translation\" or \"all\", found {body}"),
+                );
                 None
             }
         },
         "series" | "parallel" => {
             let Some(arr) = body.as_array() else {
-                out.push(&sub, format!("`{kind}` must be an array of stiffness forms, found {}", kind_of(body)));
+                out.push(
+                    &sub,
+                    format!(
+                        "`{kind}` must be an array of stiffness forms, found {}",
+                        kind_of(body)
+                    ),
+                );
                 return None;
             };
             if arr.is_empty() {
@@ -134,7 +179,8 @@ pub fn parse_form(v: &Value, path: &str, out: &mut Problems) -> Option<Stiffness
             })
         }
         _ => {
-            let spec: crate::components::ComponentSpec = match serde_json::from_value(body.clone()) {
+            let spec: crate::components::ComponentSpec = match serde_json::from_value(body.clone())
+            {
                 Ok(s) => s,
                 Err(e) => {
                     out.push(&sub, format!("component: {e}"));
@@ -176,7 +222,14 @@ fn parse_matrix(v: &Value, path: &str, out: &mut Problems) -> Option<DMatrix<f64
                 da.total_cmp(&db)
             })
             .unwrap_or((0, 0));
-        out.push(path, format!("stiffness matrix is not symmetric: [{i}][{j}] = {} but [{j}][{i}] = {}", m[(i, j)], m[(j, i)]));
+        out.push(
+            path,
+            format!(
+                "stiffness matrix is not symmetric: [{i}][{j}] = {} but [{j}][{i}] = {}",
+                m[(i, j)],
+                m[(j, i)]
+            ),
+        );
         return None;
     }
     let sym = (&m + m.transpose()) * 0.5;
@@ -190,14 +243,32 @@ fn parse_matrix(v: &Value, path: &str, out: &mut Problems) -> Option<DMatrix<f64
 }
 
 /// A square array of arrays of finite numbers of one of the given sizes.
-pub fn parse_square(v: &Value, path: &str, out: &mut Problems, sizes: &[usize]) -> Option<DMatrix<f64>> {
+pub fn parse_square(
+    v: &Value,
+    path: &str,
+    out: &mut Problems,
+    sizes: &[usize],
+) -> Option<DMatrix<f64>> {
     let Some(rows) = v.as_array() else {
-        out.push(path, format!("expected an array of rows, found {}", kind_of(v)));
+        out.push(
+            path,
+            format!("expected an array of rows, found {}", kind_of(v)),
+        );
         return None;
     };
     let n = rows.len();
     if !sizes.contains(&n) {
-        out.push(path, format!("expected {} rows, found {n}", sizes.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(" or ")));
+        out.push(
+            path,
+            format!(
+                "expected {} rows, found {n}",
+                sizes
+                    .iter()
+                    .map(|s| s.to_string())
+                    .collect::<Vec<_>>()
+                    .join(" or ")
+            ),
+        );
         return None;
     }
     let mut m = DMatrix::zeros(n, n);
@@ -223,7 +294,10 @@ pub fn parse_square(v: &Value, path: &str, out: &mut Problems, sizes: &[usize]) 
 /// A JSON array of finite numbers.
 pub fn numbers(v: &Value, path: &str, out: &mut Problems) -> Option<Vec<f64>> {
     let Some(arr) = v.as_array() else {
-        out.push(path, format!("expected an array of numbers, found {}", kind_of(v)));
+        out.push(
+            path,
+            format!("expected an array of numbers, found {}", kind_of(v)),
+        );
         return None;
     };
     let mut ok = true;

@@ -86,11 +86,19 @@ pub struct EffectiveStiffness {
 
 impl EffectiveStiffness {
     fn spring(k: Matrix6<f64>, transmits_moment: bool) -> Self {
-        Self { k, transmits_moment, rigid: None }
+        Self {
+            k,
+            transmits_moment,
+            rigid: None,
+        }
     }
 
     fn constraint(kind: RigidKind) -> Self {
-        Self { k: Matrix6::zeros(), transmits_moment: kind == RigidKind::All, rigid: Some(kind) }
+        Self {
+            k: Matrix6::zeros(),
+            transmits_moment: kind == RigidKind::All,
+            rigid: Some(kind),
+        }
     }
 
     /// The translational 3×3 block, N/m.
@@ -104,7 +112,10 @@ fn rotate(eff: EffectiveStiffness, axes: &Option<Matrix3<f64>>) -> EffectiveStif
     let mut big = Matrix6::zeros();
     big.fixed_view_mut::<3, 3>(0, 0).copy_from(r);
     big.fixed_view_mut::<3, 3>(3, 3).copy_from(r);
-    EffectiveStiffness { k: big.transpose() * eff.k * big, ..eff }
+    EffectiveStiffness {
+        k: big.transpose() * eff.k * big,
+        ..eff
+    }
 }
 
 fn pad(k: &DMatrix<f64>) -> Matrix6<f64> {
@@ -125,14 +136,19 @@ impl StiffnessForm {
         match self {
             StiffnessForm::Diagonal { k, axes } => {
                 let m = DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(k));
-                Ok(rotate(EffectiveStiffness::spring(pad(&m), k.len() == 6), axes))
+                Ok(rotate(
+                    EffectiveStiffness::spring(pad(&m), k.len() == 6),
+                    axes,
+                ))
             }
-            StiffnessForm::Matrix { k, axes } => {
-                Ok(rotate(EffectiveStiffness::spring(pad(k), k.nrows() == 6), axes))
-            }
+            StiffnessForm::Matrix { k, axes } => Ok(rotate(
+                EffectiveStiffness::spring(pad(k), k.nrows() == 6),
+                axes,
+            )),
             StiffnessForm::Axial { k, direction } => {
                 let mut m = Matrix6::zeros();
-                m.fixed_view_mut::<3, 3>(0, 0).copy_from(&(direction * direction.transpose() * *k));
+                m.fixed_view_mut::<3, 3>(0, 0)
+                    .copy_from(&(direction * direction.transpose() * *k));
                 Ok(EffectiveStiffness::spring(m, false))
             }
             StiffnessForm::Rigid(kind) => Ok(EffectiveStiffness::constraint(*kind)),
@@ -163,8 +179,10 @@ impl StiffnessForm {
 /// out; all diagonal of one length without axes → per entry; all axial on
 /// one line → scalar; otherwise compliance matrices add.
 fn series(members: &[StiffnessForm]) -> Result<EffectiveStiffness, String> {
-    let active: Vec<&StiffnessForm> =
-        members.iter().filter(|m| **m != StiffnessForm::Rigid(RigidKind::All)).collect();
+    let active: Vec<&StiffnessForm> = members
+        .iter()
+        .filter(|m| **m != StiffnessForm::Rigid(RigidKind::All))
+        .collect();
     if active.is_empty() {
         return Ok(EffectiveStiffness::constraint(RigidKind::All));
     }
@@ -211,7 +229,9 @@ fn series_axial(active: &[&StiffnessForm]) -> Option<EffectiveStiffness> {
     let mut line: Option<Vector3<f64>> = None;
     let mut compliance = 0.0;
     for m in active {
-        let StiffnessForm::Axial { k, direction } = m else { return None };
+        let StiffnessForm::Axial { k, direction } = m else {
+            return None;
+        };
         match line {
             None => line = Some(*direction),
             Some(n) if (n.dot(direction).abs() - 1.0).abs() < 1e-9 => {}
@@ -220,7 +240,11 @@ fn series_axial(active: &[&StiffnessForm]) -> Option<EffectiveStiffness> {
         compliance += 1.0 / k;
     }
     let n = line?;
-    let k = if compliance.is_finite() { 1.0 / compliance } else { 0.0 };
+    let k = if compliance.is_finite() {
+        1.0 / compliance
+    } else {
+        0.0
+    };
     Some(
         StiffnessForm::Axial { k, direction: n }
             .effective()
@@ -229,10 +253,14 @@ fn series_axial(active: &[&StiffnessForm]) -> Option<EffectiveStiffness> {
 }
 
 fn series_general(active: &[&StiffnessForm]) -> Result<EffectiveStiffness, String> {
-    let effs: Vec<EffectiveStiffness> =
-        active.iter().map(|m| m.effective()).collect::<Result<_, _>>()?;
+    let effs: Vec<EffectiveStiffness> = active
+        .iter()
+        .map(|m| m.effective())
+        .collect::<Result<_, _>>()?;
     // A 3×3 member (or a ball joint) cannot pass a moment down the chain.
-    let three = effs.iter().any(|e| !e.transmits_moment || e.rigid == Some(RigidKind::Translation));
+    let three = effs
+        .iter()
+        .any(|e| !e.transmits_moment || e.rigid == Some(RigidKind::Translation));
     let n = if three { 3 } else { 6 };
     let mut compliance = DMatrix::<f64>::zeros(n, n);
     let mut any_spring = false;
@@ -245,8 +273,9 @@ fn series_general(active: &[&StiffnessForm]) -> Result<EffectiveStiffness, Strin
             None => {}
         }
         let size = if e.transmits_moment { 6 } else { 3 };
-        let c = member_compliance(active[i], e, size, n)
-            .ok_or_else(|| format!("series member {i} is singular, so its compliance is undefined"))?;
+        let c = member_compliance(active[i], e, size, n).ok_or_else(|| {
+            format!("series member {i} is singular, so its compliance is undefined")
+        })?;
         compliance += c;
         any_spring = true;
     }

@@ -16,23 +16,35 @@ pub fn plate_row(n: usize) -> Model {
         let wobble = 1.0 + 0.2 * ((i as f64) * 0.7).sin();
         let m = 10.0 * wobble;
         let (a, b, c) = (0.4, 0.3, 0.05);
-        let inertia = Matrix3::from_diagonal(&Vector3::new(b * b + c * c, a * a + c * c, a * a + b * b)) * (m / 12.0);
+        let inertia =
+            Matrix3::from_diagonal(&Vector3::new(b * b + c * c, a * a + c * c, a * a + b * b))
+                * (m / 12.0);
         let com = Vector3::new(0.5 * i as f64, 0.0, 0.3);
         bodies.push(Body {
             name: format!("plate{i}"),
             mass_kg: m,
             com,
             inertia,
-            surfaces: vec![Surface { center: com, half_u: Vector3::new(a / 2.0, 0.0, 0.0), half_v: Vector3::new(0.0, b / 2.0, 0.0) }],
+            surfaces: vec![Surface {
+                center: com,
+                half_u: Vector3::new(a / 2.0, 0.0, 0.0),
+                half_v: Vector3::new(0.0, b / 2.0, 0.0),
+            }],
         });
-        for (k, (dx, dy)) in [(-0.15, -0.1), (0.15, -0.1), (0.0, 0.12)].iter().enumerate() {
+        for (k, (dx, dy)) in [(-0.15, -0.1), (0.15, -0.1), (0.0, 0.12)]
+            .iter()
+            .enumerate()
+        {
             connections.push(Connection {
                 name: format!("leg{i}_{k}"),
                 body_a: Some(i),
                 body_b: None,
                 point: com + Vector3::new(*dx, *dy, -0.3),
                 role: Some("mount".into()),
-                stiffness: StiffnessForm::Diagonal { k: vec![2e5 * wobble, 3e5, 1e6 / wobble], axes: None },
+                stiffness: StiffnessForm::Diagonal {
+                    k: vec![2e5 * wobble, 3e5, 1e6 / wobble],
+                    axes: None,
+                },
             });
         }
         if i > 0 {
@@ -42,9 +54,18 @@ pub fn plate_row(n: usize) -> Model {
                 body_b: Some(i),
                 point: com - Vector3::new(0.25, 0.0, 0.0),
                 role: Some("stage".into()),
-                stiffness: StiffnessForm::Diagonal { k: vec![5e6, 2e6 * wobble, 3e6, 2e3, 3e3, 1e3 * wobble], axes: None },
+                stiffness: StiffnessForm::Diagonal {
+                    k: vec![5e6, 2e6 * wobble, 3e6, 2e3, 3e3, 1e3 * wobble],
+                    axes: None,
+                },
             });
         }
     }
-    Model { name: format!("row of {n} plates"), gravity: Vector3::new(0.0, 0.0, -9.80665), bodies, connections, floor: Floor::AsModeled }
+    Model {
+        name: format!("row of {n} plates"),
+        gravity: Vector3::new(0.0, 0.0, -9.80665),
+        bodies,
+        connections,
+        floor: Floor::AsModeled,
+    }
 }

@@ -17,27 +17,43 @@ use super::types::{Body, Connection, Floor, Model, Surface, STANDARD_GRAVITY};
 pub fn validate(raw: &RawModel, file: &str) -> Result<(Model, Vec<String>), ModelError> {
     let mut out = Problems::default();
     if raw.format != MODEL_FORMAT {
-        out.push("format", format!("expected \"{MODEL_FORMAT}\", found \"{}\"", raw.format));
+        out.push(
+            "format",
+            format!("expected \"{MODEL_FORMAT}\", found \"{}\"", raw.format),
+        );
     }
     let gravity = raw.gravity.unwrap_or(STANDARD_GRAVITY);
     if gravity.iter().any(|g| !g.is_finite()) {
         out.push("gravity", "gravity must be finite");
     }
     let bodies = check_bodies(raw, &mut out);
-    let names: HashMap<&str, usize> =
-        raw.bodies.iter().enumerate().map(|(i, b)| (b.name.as_str(), i)).collect();
+    let names: HashMap<&str, usize> = raw
+        .bodies
+        .iter()
+        .enumerate()
+        .map(|(i, b)| (b.name.as_str(), i))
+        .collect();
     let connections = check_connections(raw, &names, &mut out);
     let floor = check_floor(raw, &mut out);
     if let (Some(Floor::Compliant(f)), Some(conns)) = (&floor, &connections) {
         for (i, c) in conns.iter().enumerate().filter(|(_, c)| c.is_grounded()) {
-            let chain = StiffnessForm::Series { members: vec![c.stiffness.clone(), f.clone()], axes: None };
+            let chain = StiffnessForm::Series {
+                members: vec![c.stiffness.clone(), f.clone()],
+                axes: None,
+            };
             if let Err(e) = chain.effective() {
-                out.push(&format!("connections[{i}].stiffness"), format!("in series with the compliant floor: {e}"));
+                out.push(
+                    &format!("connections[{i}].stiffness"),
+                    format!("in series with the compliant floor: {e}"),
+                );
             }
         }
     }
     if !out.0.is_empty() {
-        return Err(ModelError::Invalid { file: file.to_string(), problems: out.0 });
+        return Err(ModelError::Invalid {
+            file: file.to_string(),
+            problems: out.0,
+        });
     }
     let model = Model {
         name: raw.name.clone().unwrap_or_else(|| file.to_string()),
@@ -70,12 +86,21 @@ fn check_bodies(raw: &RawModel, out: &mut Problems) -> Option<Vec<Body>> {
         if b.name.trim().is_empty() {
             out.push(&format!("{p}.name"), "name must not be empty");
         } else if b.name == "ground" {
-            out.push(&format!("{p}.name"), "`ground` is reserved for the fixed floor");
+            out.push(
+                &format!("{p}.name"),
+                "`ground` is reserved for the fixed floor",
+            );
         } else if let Some(j) = seen.insert(&b.name, i) {
-            out.push(&format!("{p}.name"), format!("duplicate body name `{}` (also bodies[{j}])", b.name));
+            out.push(
+                &format!("{p}.name"),
+                format!("duplicate body name `{}` (also bodies[{j}])", b.name),
+            );
         }
         if !(b.mass.is_finite() && b.mass > 0.0) {
-            out.push(&format!("{p}.mass"), format!("mass must be positive and finite, found {}", b.mass));
+            out.push(
+                &format!("{p}.mass"),
+                format!("mass must be positive and finite, found {}", b.mass),
+            );
         }
         finite3(&b.com, &format!("{p}.com"), out);
         let inertia = check_inertia(&b.inertia, &format!("{p}.inertia"), out);
@@ -94,7 +119,13 @@ fn check_bodies(raw: &RawModel, out: &mut Problems) -> Option<Vec<Body>> {
             }
         }
         if let Some(inertia) = inertia {
-            bodies.push(Body { name: b.name.clone(), mass_kg: b.mass, com: Vector3::from(b.com), inertia, surfaces });
+            bodies.push(Body {
+                name: b.name.clone(),
+                mass_kg: b.mass,
+                com: Vector3::from(b.com),
+                inertia,
+                surfaces,
+            });
         }
     }
     (out.0.len() == before).then_some(bodies)
@@ -108,7 +139,13 @@ fn check_inertia(v: &Value, path: &str, out: &mut Problems) -> Option<Matrix3<f6
         Value::Array(a) if a.iter().all(Value::is_number) || a.iter().all(|x| !x.is_array()) => {
             let xs = numbers(v, path, out)?;
             if xs.len() != 3 {
-                out.push(path, format!("principal inertia has 3 entries [Jxx, Jyy, Jzz], found {}", xs.len()));
+                out.push(
+                    path,
+                    format!(
+                        "principal inertia has 3 entries [Jxx, Jyy, Jzz], found {}",
+                        xs.len()
+                    ),
+                );
                 return None;
             }
             Matrix3::from_diagonal(&Vector3::new(xs[0], xs[1], xs[2]))
@@ -118,7 +155,13 @@ fn check_inertia(v: &Value, path: &str, out: &mut Problems) -> Option<Matrix3<f6
             Matrix3::from_fn(|i, k| m[(i, k)])
         }
         other => {
-            out.push(path, format!("inertia must be [Jxx, Jyy, Jzz] or a 3×3 tensor, found {}", kind_of(other)));
+            out.push(
+                path,
+                format!(
+                    "inertia must be [Jxx, Jyy, Jzz] or a 3×3 tensor, found {}",
+                    kind_of(other)
+                ),
+            );
             return None;
         }
     };
@@ -130,7 +173,13 @@ fn check_inertia(v: &Value, path: &str, out: &mut Problems) -> Option<Matrix3<f6
     let mut p: Vec<f64> = j.symmetric_eigenvalues().iter().copied().collect();
     p.sort_by(f64::total_cmp);
     if p[0] <= 0.0 {
-        out.push(path, format!("inertia must be positive definite, its smallest principal moment is {:.6e} kg·m²", p[0]));
+        out.push(
+            path,
+            format!(
+                "inertia must be positive definite, its smallest principal moment is {:.6e} kg·m²",
+                p[0]
+            ),
+        );
         return None;
     }
     if p[0] + p[1] < p[2] * (1.0 - 1e-9) {
@@ -143,7 +192,11 @@ fn check_inertia(v: &Value, path: &str, out: &mut Problems) -> Option<Matrix3<f6
     Some(j)
 }
 
-fn check_connections(raw: &RawModel, names: &HashMap<&str, usize>, out: &mut Problems) -> Option<Vec<Connection>> {
+fn check_connections(
+    raw: &RawModel,
+    names: &HashMap<&str, usize>,
+    out: &mut Problems,
+) -> Option<Vec<Connection>> {
     let before = out.0.len();
     let mut seen: HashMap<&str, usize> = HashMap::new();
     let mut conns = Vec::new();
@@ -152,7 +205,13 @@ fn check_connections(raw: &RawModel, names: &HashMap<&str, usize>, out: &mut Pro
         if c.name.trim().is_empty() {
             out.push(&format!("{p}.name"), "name must not be empty");
         } else if let Some(j) = seen.insert(&c.name, i) {
-            out.push(&format!("{p}.name"), format!("duplicate connection name `{}` (also connections[{j}])", c.name));
+            out.push(
+                &format!("{p}.name"),
+                format!(
+                    "duplicate connection name `{}` (also connections[{j}])",
+                    c.name
+                ),
+            );
         }
         let mut ends = [None, None];
         let mut ends_ok = true;
@@ -164,13 +223,24 @@ fn check_connections(raw: &RawModel, names: &HashMap<&str, usize>, out: &mut Pro
                 Some(&b) => ends[k] = Some(b),
                 None => {
                     ends_ok = false;
-                    let hint = closest(name, names.keys().copied()).map(|n| format!(" (did you mean `{n}`?)")).unwrap_or_default();
-                    out.push(&format!("{p}.bodies[{k}]"), format!("connection `{}` refers to unknown body `{name}`{hint}", c.name));
+                    let hint = closest(name, names.keys().copied())
+                        .map(|n| format!(" (did you mean `{n}`?)"))
+                        .unwrap_or_default();
+                    out.push(
+                        &format!("{p}.bodies[{k}]"),
+                        format!(
+                            "connection `{}` refers to unknown body `{name}`{hint}",
+                            c.name
+                        ),
+                    );
                 }
             }
         }
         if ends_ok && c.bodies[0] == c.bodies[1] {
-            out.push(&format!("{p}.bodies"), format!("connection `{}` joins `{}` to itself", c.name, c.bodies[0]));
+            out.push(
+                &format!("{p}.bodies"),
+                format!("connection `{}` joins `{}` to itself", c.name, c.bodies[0]),
+            );
         }
         let point_ok = finite3(&c.point, &format!("{p}.point"), out);
         let sp = format!("{p}.stiffness");
@@ -195,7 +265,9 @@ fn check_connections(raw: &RawModel, names: &HashMap<&str, usize>, out: &mut Pro
 }
 
 fn check_floor(raw: &RawModel, out: &mut Problems) -> Option<Floor> {
-    let Some(f) = &raw.floor else { return Some(Floor::AsModeled) };
+    let Some(f) = &raw.floor else {
+        return Some(Floor::AsModeled);
+    };
     let floor = match f.condition.as_str() {
         "as_modeled" => Floor::AsModeled,
         "free" => Floor::Free,
@@ -203,7 +275,10 @@ fn check_floor(raw: &RawModel, out: &mut Problems) -> Option<Floor> {
         "compliant" => match &f.stiffness {
             Some(s) => Floor::Compliant(parse_form(s, "floor.stiffness", out)?),
             None => {
-                out.push("floor.stiffness", "a compliant floor needs a `stiffness` form");
+                out.push(
+                    "floor.stiffness",
+                    "a compliant floor needs a `stiffness` form",
+                );
                 return None;
             }
         },

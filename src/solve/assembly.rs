@@ -18,7 +18,8 @@ use crate::model::{Connection, EffectiveStiffness, Floor, Model, RigidKind, Stif
 pub fn point_map(point: &Vector3<f64>, com: &Vector3<f64>) -> Matrix6<f64> {
     let s = point - com;
     let mut g = Matrix6::identity();
-    g.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-s.cross_matrix()));
+    g.fixed_view_mut::<3, 3>(0, 3)
+        .copy_from(&(-s.cross_matrix()));
     g
 }
 
@@ -47,12 +48,20 @@ impl ActiveConnection {
 
 /// The stiffness of a connection under a floor condition, `None` when the
 /// floor condition removes it (`free` removes every ground connection).
-pub fn stiffness_under_floor(c: &Connection, floor: &Floor) -> Result<Option<EffectiveStiffness>, String> {
+pub fn stiffness_under_floor(
+    c: &Connection,
+    floor: &Floor,
+) -> Result<Option<EffectiveStiffness>, String> {
     match floor {
         Floor::Free if c.is_grounded() => Ok(None),
-        Floor::Bolted if c.is_isolator() => Ok(Some(StiffnessForm::Rigid(RigidKind::Translation).effective()?)),
+        Floor::Bolted if c.is_isolator() => Ok(Some(
+            StiffnessForm::Rigid(RigidKind::Translation).effective()?,
+        )),
         Floor::Compliant(f) if c.is_grounded() => {
-            let chain = StiffnessForm::Series { members: vec![c.stiffness.clone(), f.clone()], axes: None };
+            let chain = StiffnessForm::Series {
+                members: vec![c.stiffness.clone(), f.clone()],
+                axes: None,
+            };
             chain.effective().map(Some)
         }
         _ => c.stiffness.effective().map(Some),
@@ -63,14 +72,21 @@ pub fn stiffness_under_floor(c: &Connection, floor: &Floor) -> Result<Option<Eff
 pub fn active_connections(model: &Model) -> Result<Vec<ActiveConnection>, (usize, String)> {
     let mut out = Vec::new();
     for (index, c) in model.connections.iter().enumerate() {
-        let Some(stiffness) = stiffness_under_floor(c, &model.floor).map_err(|e| (index, e))? else { continue };
+        let Some(stiffness) = stiffness_under_floor(c, &model.floor).map_err(|e| (index, e))?
+        else {
+            continue;
+        };
         let mut sides = Vec::new();
         for (body, sign) in [(c.body_a, 1.0), (c.body_b, -1.0)] {
             if let Some(i) = body {
                 sides.push((i, sign, point_map(&c.point, &model.bodies[i].com)));
             }
         }
-        out.push(ActiveConnection { index, stiffness, sides });
+        out.push(ActiveConnection {
+            index,
+            stiffness,
+            sides,
+        });
     }
     Ok(out)
 }
@@ -154,5 +170,11 @@ pub fn assemble(model: &Model) -> Result<Assembly, (usize, String)> {
     // Symmetrise against rounding in the block products.
     let kt = stiffness.transpose().to_owned();
     let stiffness = (&stiffness + &kt) * faer::Scale(0.5);
-    Ok(Assembly { mass, stiffness, constraints, constraint_blocks: blocks, connections })
+    Ok(Assembly {
+        mass,
+        stiffness,
+        constraints,
+        constraint_blocks: blocks,
+        connections,
+    })
 }

@@ -13,7 +13,9 @@ pub fn generalized_eigen(k: &Mat<f64>, m: &Mat<f64>) -> Result<(Vec<f64>, Mat<f6
     if n == 0 {
         return Ok((Vec::new(), Mat::zeros(0, 0)));
     }
-    let llt = m.llt(Side::Lower).map_err(|_| SolveError::MassNotPositive)?;
+    let llt = m
+        .llt(Side::Lower)
+        .map_err(|_| SolveError::MassNotPositive)?;
     let l = llt.L();
     // X = L⁻¹ K, then A = L⁻¹ Xᵀ = L⁻¹ K L⁻ᵀ.
     let mut x = k.to_owned();
@@ -22,10 +24,13 @@ pub fn generalized_eigen(k: &Mat<f64>, m: &Mat<f64>) -> Result<(Vec<f64>, Mat<f6
     l.solve_lower_triangular_in_place(a.as_mut());
     let at = a.transpose().to_owned();
     let a = (&a + &at) * faer::Scale(0.5);
-    let evd = a.self_adjoint_eigen(Side::Lower).map_err(|_| SolveError::Eigen)?;
+    let evd = a
+        .self_adjoint_eigen(Side::Lower)
+        .map_err(|_| SolveError::Eigen)?;
     let s = evd.S().column_vector();
     let values: Vec<f64> = (0..n).map(|i| s[i]).collect();
     let mut vectors = evd.U().to_owned();
-    l.transpose().solve_upper_triangular_in_place(vectors.as_mut());
+    l.transpose()
+        .solve_upper_triangular_in_place(vectors.as_mut());
     Ok((values, vectors))
 }

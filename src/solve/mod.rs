@@ -11,7 +11,7 @@ mod statics;
 
 pub use error::SolveError;
 pub use modes::{
-    component_words, eigen_full, frequency_from_eigenvalue, rigid_threshold_hz, solve, BodyMotion, Mode, ModeSet,
-    DIRECTIONS,
+    component_words, eigen_full, frequency_from_eigenvalue, rigid_threshold_hz, solve, BodyMotion,
+    Mode, ModeSet, DIRECTIONS,
 };
 pub use statics::{static_solution, ConnectionLoad, StaticSolution};

@@ -76,7 +76,14 @@ impl ModeSet {
 
 /// Words for one coordinate of a body.
 pub fn component_words(c: usize) -> &'static str {
-    ["translation along x", "translation along y", "translation along z", "rotation about x", "rotation about y", "rotation about z"][c]
+    [
+        "translation along x",
+        "translation along y",
+        "translation along z",
+        "rotation about x",
+        "rotation about y",
+        "rotation about z",
+    ][c]
 }
 
 /// Frequency in Hz from ω² (negative round-off clamps to zero).
@@ -114,7 +121,11 @@ pub fn eigen_full(model: &Model) -> Result<(Vec<f64>, Mat<f64>, Assembly), Solve
 /// Solves the model: every mode with its energies and words.
 pub fn solve(model: &Model) -> Result<ModeSet, SolveError> {
     let (values, vectors, asm) = eigen_full(model)?;
-    let f_max = values.iter().copied().map(frequency_from_eigenvalue).fold(0.0, f64::max);
+    let f_max = values
+        .iter()
+        .copied()
+        .map(frequency_from_eigenvalue)
+        .fold(0.0, f64::max);
     let threshold = rigid_threshold_hz(f_max);
     let rigid_vectors = rigid_influence(model);
     let rigid_mass: Vec<f64> = rigid_vectors.iter().map(|r| quad(model, r, r)).collect();
@@ -134,7 +145,14 @@ pub fn solve(model: &Model) -> Result<ModeSet, SolveError> {
         let (kinetic_energy_fraction, motions) = motions(model, &shape);
         let dominant = motions
             .first()
-            .map(|m| format!("{}: {}, {:.0} %", model.bodies[m.body].name, component_words(m.component), 100.0 * m.component_fraction))
+            .map(|m| {
+                format!(
+                    "{}: {}, {:.0} %",
+                    model.bodies[m.body].name,
+                    component_words(m.component),
+                    100.0 * m.component_fraction
+                )
+            })
             .unwrap_or_default();
         modes.push(Mode {
             index: j + 1,
@@ -149,7 +167,10 @@ pub fn solve(model: &Model) -> Result<ModeSet, SolveError> {
             dominant,
         });
     }
-    Ok(ModeSet { modes, floor: model.floor.name().to_string() })
+    Ok(ModeSet {
+        modes,
+        floor: model.floor.name().to_string(),
+    })
 }
 
 /// `aᵀ M b` with the block-diagonal body mass matrices.
@@ -216,10 +237,19 @@ fn motions(model: &Model, shape: &[f64]) -> (Vec<f64>, Vec<BodyMotion>) {
         let mq = m * q;
         let parts: Vec<f64> = (0..6).map(|k| q[k] * mq[k] / total).collect();
         let body_total: f64 = parts.iter().sum();
-        let (component, component_fraction) =
-            parts.iter().copied().enumerate().max_by(|a, b| a.1.total_cmp(&b.1)).unwrap_or((0, 0.0));
+        let (component, component_fraction) = parts
+            .iter()
+            .copied()
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap_or((0, 0.0));
         fractions.push(body_total);
-        motions.push(BodyMotion { body: i, kinetic_fraction: body_total, component, component_fraction });
+        motions.push(BodyMotion {
+            body: i,
+            kinetic_fraction: body_total,
+            component,
+            component_fraction,
+        });
     }
     motions.sort_by(|a, b| b.component_fraction.total_cmp(&a.component_fraction));
     (fractions, motions)

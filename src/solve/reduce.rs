@@ -14,7 +14,9 @@ pub fn null_space(c: &Mat<f64>, n: usize) -> Option<Mat<f64>> {
     let svd = c.svd().ok()?;
     let s = svd.S().column_vector();
     let smax = (0..s.nrows()).map(|i| s[i]).fold(0.0_f64, f64::max);
-    let rank = (0..s.nrows()).filter(|&i| s[i] > 1e-10 * smax.max(f64::MIN_POSITIVE)).count();
+    let rank = (0..s.nrows())
+        .filter(|&i| s[i] > 1e-10 * smax.max(f64::MIN_POSITIVE))
+        .count();
     let v = svd.V();
     Some(v.subcols(rank, n - rank).to_owned())
 }

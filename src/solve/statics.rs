@@ -64,7 +64,9 @@ pub fn static_solution(model: &Model) -> Result<StaticSolution, SolveError> {
         let llt = kr.llt(Side::Lower).map_err(|_| mechanism(model, &kr))?;
         let l = llt.L();
         let diag: Vec<f64> = (0..l.nrows()).map(|i| l[(i, i)] * l[(i, i)]).collect();
-        let (lo, hi) = diag.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), &d| (lo.min(d), hi.max(d)));
+        let (lo, hi) = diag.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), &d| {
+            (lo.min(d), hi.max(d))
+        });
         if lo < 1e-13 * hi {
             return Err(mechanism(model, &kr));
         }
@@ -92,7 +94,11 @@ pub fn static_solution(model: &Model) -> Result<StaticSolution, SolveError> {
                 }
             }
         }
-        loads.push(ConnectionLoad { connection: c.index, force_n: force, moment_n_m: moment });
+        loads.push(ConnectionLoad {
+            connection: c.index,
+            force_n: force,
+            moment_n_m: moment,
+        });
     }
     let deflection = (0..model.bodies.len())
         .map(|i| {
@@ -110,7 +116,9 @@ fn constraint_multipliers(c: &Mat<f64>, r: &Mat<f64>) -> Vec<f64> {
     if m == 0 {
         return Vec::new();
     }
-    let Ok(svd) = c.transpose().to_owned().thin_svd() else { return vec![0.0; m] };
+    let Ok(svd) = c.transpose().to_owned().thin_svd() else {
+        return vec![0.0; m];
+    };
     // Cᵀ = U S Vᵀ ⇒ λ = V S⁺ Uᵀ r.
     let s = svd.S().column_vector();
     let smax = (0..s.nrows()).map(|i| s[i]).fold(0.0_f64, f64::max);
@@ -133,11 +141,15 @@ fn mechanism(model: &Model, _kr: &Mat<f64>) -> SolveError {
     while changed {
         changed = false;
         for c in &model.connections {
-            if crate::solve::assembly::stiffness_under_floor(c, &model.floor).ok().flatten().is_none() {
+            if crate::solve::assembly::stiffness_under_floor(c, &model.floor)
+                .ok()
+                .flatten()
+                .is_none()
+            {
                 continue;
             }
-            let a = c.body_a.map_or(true, |i| held[i]);
-            let b = c.body_b.map_or(true, |i| held[i]);
+            let a = c.body_a.is_none_or(|i| held[i]);
+            let b = c.body_b.is_none_or(|i| held[i]);
             for (side, other_held) in [(c.body_a, b), (c.body_b, a)] {
                 if let Some(i) = side {
                     if other_held && !held[i] {
@@ -148,11 +160,21 @@ fn mechanism(model: &Model, _kr: &Mat<f64>) -> SolveError {
             }
         }
     }
-    let free: Vec<&str> = (0..n).filter(|&i| !held[i]).map(|i| model.bodies[i].name.as_str()).collect();
+    let free: Vec<&str> = (0..n)
+        .filter(|&i| !held[i])
+        .map(|i| model.bodies[i].name.as_str())
+        .collect();
     let what = if free.is_empty() {
         "the connections leave a motion with no stiffness (a mechanism): check that each body is held in all six directions".to_string()
     } else {
-        format!("nothing connects {} to the ground (floor `{}`)", free.iter().map(|s| format!("`{s}`")).collect::<Vec<_>>().join(", "), model.floor.name())
+        format!(
+            "nothing connects {} to the ground (floor `{}`)",
+            free.iter()
+                .map(|s| format!("`{s}`"))
+                .collect::<Vec<_>>()
+                .join(", "),
+            model.floor.name()
+        )
     };
     SolveError::Mechanism { what }
 }

@@ -3,6 +3,8 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod correlate;
+pub mod diagnose;
 pub mod export_uff;
 pub mod import_uff;
 pub mod open;
@@ -31,6 +33,10 @@ pub enum Command {
     /// Renders a mode (or all modes and a contact sheet) to PNG, offscreen.
     #[cfg(feature = "gui")]
     Render(render::RenderArgs),
+    /// Compares a model with measured modes: MAC, pairing, the gap.
+    Correlate(correlate::CorrelateArgs),
+    /// Names the effect the model misses, fits it and writes the updated model.
+    Diagnose(diagnose::DiagnoseArgs),
     /// Turns a UFF test file (nodes + mode shapes) into measured data for a
     /// model.
     ImportUff(import_uff::ImportUffArgs),
@@ -46,6 +52,8 @@ pub fn run() -> anyhow::Result<()> {
         Some(Command::Open(args)) => open::run(args),
         #[cfg(feature = "gui")]
         Some(Command::Render(args)) => render::run(&args),
+        Some(Command::Correlate(args)) => correlate::run(&args),
+        Some(Command::Diagnose(args)) => diagnose::run(&args),
         Some(Command::ImportUff(args)) => import_uff::run(&args),
         Some(Command::ExportUff(args)) => export_uff::run(&args),
         None => open::open_app(None),

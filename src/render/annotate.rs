@@ -22,8 +22,8 @@ fn fill_rect(img: &mut RgbaImage, x: i64, y: i64, w: i64, h: i64, color: [u8; 4]
     for py in y.max(0)..(y + h).min(img.height() as i64) {
         for px in x.max(0)..(x + w).min(img.width() as i64) {
             let p = img.get_pixel_mut(px as u32, py as u32);
-            for k in 0..3 {
-                p.0[k] = ((color[k] as u32 * a + p.0[k] as u32 * (255 - a)) / 255) as u8;
+            for (dst, src) in p.0.iter_mut().zip(color).take(3) {
+                *dst = ((src as u32 * a + *dst as u32 * (255 - a)) / 255) as u8;
             }
             p.0[3] = 255;
         }

@@ -380,7 +380,7 @@ impl Scene {
             });
         }
         let max = self.max_point_displacement(m.shape);
-        if !(max.is_finite() && max > 0.0) || !m.amplitude.is_finite() {
+        if !(max.is_finite() && max > 0.0 && m.amplitude.is_finite()) {
             return Ok(rest());
         }
         let scale =

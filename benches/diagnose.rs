@@ -1,0 +1,47 @@
+//! Benchmarks of `diagnose`: a 4-body assembly over every candidate kind
+//! and location, and a 20-body one (generated with the hidden-effect test
+//! generator, a joint compliance hidden in each).
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use modescope::correlate::measured;
+use modescope::model;
+use modescope::update::{self, DiagnoseOptions};
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+fn case(n_bodies: usize, seed: u64) -> (model::RawModel, modescope::correlate::Measured) {
+    let mut rng = common::Rng::new(seed);
+    let nominal = common::assembly(&mut rng, n_bodies);
+    let raw = model::parse_raw(&nominal.to_string(), "bench").expect("parses");
+    let m = model::validate(&raw, "bench").expect("valid").0;
+    // The test: the nominal model's own modes with noise (diagnose's work
+    // does not depend on which effect is hidden).
+    let meas = common::measure(&raw, &mut rng, 10, false);
+    let checked = measured::check(&meas, &m, "bench").expect("valid data");
+    (raw, checked)
+}
+
+fn bench(c: &mut Criterion) {
+    let mut g = c.benchmark_group("diagnose");
+    g.sample_size(10);
+    for (n, seed) in [(4usize, 11u64), (20, 12)] {
+        let (raw, meas) = case(n, seed);
+        g.bench_function(format!("{n}_bodies"), |b| {
+            b.iter(|| {
+                update::diagnose(
+                    &raw,
+                    &meas,
+                    &DiagnoseOptions::default(),
+                    &mut |_| {},
+                    &|| false,
+                )
+                .expect("diagnoses")
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,115 @@
+//! `modescope correlate MODEL.json MEASURED.json [--json] [--plot FILE.png]`:
+//! the model's modes against a shaker test (spec §3): pairs with frequency
+//! error and MAC, the gap, and the modes left without a partner.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+
+use crate::correlate::{self, gap, Correlation, Measured};
+use crate::model;
+
+/// Arguments of `modescope correlate`.
+#[derive(Debug, clap::Args)]
+pub struct CorrelateArgs {
+    /// The model file (`modescope-model/1`).
+    pub model: PathBuf,
+    /// The measured modal data (`modescope-measured/1`).
+    pub measured: PathBuf,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Also draw the MAC matrix and a measured-vs-model frequency plot to
+    /// this PNG (needs the `gui` feature).
+    #[arg(long, value_name = "FILE.png")]
+    pub plot: Option<PathBuf>,
+}
+
+/// Runs the command.
+pub fn run(args: &CorrelateArgs) -> anyhow::Result<()> {
+    let loaded = model::load(&args.model)?;
+    for w in &loaded.warnings {
+        eprintln!("warning: {}: {w}", args.model.display());
+    }
+    // A `.uff` test file is accepted in place of measured JSON: its nodes
+    // are placed on the model's bodies (report on stderr, so `--json`
+    // stays clean).
+    let (measured, placement) =
+        crate::testgeom::load_measured(&args.measured, &loaded.model, None)?;
+    if let Some(r) = &placement {
+        eprint!("{}", r.table(&loaded.model));
+    }
+    let (corr, _) = correlate::correlate(&loaded.model, &measured).with_context(|| {
+        format!(
+            "correlating `{}` with `{}`",
+            args.model.display(),
+            args.measured.display()
+        )
+    })?;
+    if let Some(path) = &args.plot {
+        plot(&corr, path)?;
+    }
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&corr.to_json(&measured))?
+        );
+    } else {
+        print!("{}", table(&corr, &measured));
+    }
+    Ok(())
+}
+
+#[cfg(feature = "gui")]
+fn plot(corr: &Correlation, path: &std::path::Path) -> anyhow::Result<()> {
+    correlate::plot::write_png(corr, path)?;
+    Ok(())
+}
+
+#[cfg(not(feature = "gui"))]
+fn plot(_corr: &Correlation, path: &std::path::Path) -> anyhow::Result<()> {
+    anyhow::bail!(
+        "cannot draw `{}`: this modescope was built without the `gui` feature, which `--plot` needs (rebuild with default features)",
+        path.display()
+    )
+}
+
+/// The table printed by default.
+pub fn table(corr: &Correlation, measured: &Measured) -> String {
+    let mut s = format!(
+        "{} against the model (floor {})\n",
+        measured.name, corr.floor
+    );
+    s.push_str("  measured      f_meas Hz   model   f_model Hz   error %     MAC  counted\n");
+    for p in &corr.pairs {
+        s.push_str(&format!(
+            "  {:>8}  {:>12.4}  {:>6}  {:>11.4}  {:>+8.2}  {:>6.3}  {}\n",
+            p.measured + 1,
+            p.measured_hz,
+            p.model_mode,
+            p.model_hz,
+            p.error_percent,
+            p.mac,
+            if p.counted { "yes" } else { "no" }
+        ));
+    }
+    s.push_str(&format!("gap: {}\n", corr.gap.words()));
+    for &i in &corr.unpaired_measured {
+        s.push_str(&format!(
+            "  without a partner: {}\n",
+            gap::measured_name(i, corr.measured_hz[i])
+        ));
+    }
+    for &m in &corr.unpaired_model {
+        let f = corr
+            .model_modes
+            .iter()
+            .find(|r| r.index == m)
+            .map_or(0.0, |r| r.frequency_hz);
+        s.push_str(&format!(
+            "  in the measured band without a partner: {}\n",
+            gap::model_name(m, f)
+        ));
+    }
+    s
+}

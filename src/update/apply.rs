@@ -1,0 +1,220 @@
+//! Writing a fitted effect into the model file as plain
+//! `modescope-model/1` constructs, with a `note` on what was added and why:
+//!
+//! - joint compliance: the connection's stiffness becomes the `matrix` of
+//!   its form in series with the fitted spring (the old form is quoted in
+//!   the note);
+//! - rotational stiffness: `{"parallel": [old form, {"diagonal": [0, 0, 0,
+//!   k_b, k_b, k_t], "axes": …}]}`;
+//! - missing mass: `mass` and every `inertia` entry × (1 + α), `com` kept;
+//! - floor compliance: `"floor": {"condition": "compliant", "stiffness":
+//!   {"diagonal": [k_h, k_h, k_v]}}` (in series with a floor already there);
+//! - load-dependent stiffness: every number of each mount's form scaled by
+//!   `(|F_i| / mean |F|)^β` (exact constraints kept).
+
+use serde_json::{json, Value};
+
+use super::candidates::{floor_form, joint_matrix, Candidate, Change};
+use crate::model::{RawFloor, RawModel, StiffnessForm};
+
+fn append(note: &mut Option<String>, text: &str) {
+    *note = Some(match note.take() {
+        Some(old) if !old.trim().is_empty() => format!("{old} | {text}"),
+        _ => text.to_string(),
+    });
+}
+
+fn matrix_json(k: &nalgebra::DMatrix<f64>) -> Value {
+    let rows: Vec<Value> = (0..k.nrows())
+        .map(|r| json!((0..k.ncols()).map(|c| k[(r, c)]).collect::<Vec<f64>>()))
+        .collect();
+    json!({ "matrix": rows })
+}
+
+/// A stiffness form built by this module as JSON.
+fn form_json(form: &StiffnessForm) -> Value {
+    match form {
+        StiffnessForm::Diagonal { k, axes } => {
+            let mut v = json!({ "diagonal": k });
+            if let Some(r) = axes {
+                v["axes"] = json!((0..3)
+                    .map(|i| vec![r[(i, 0)], r[(i, 1)], r[(i, 2)]])
+                    .collect::<Vec<_>>());
+            }
+            v
+        }
+        StiffnessForm::Matrix { k, .. } => matrix_json(k),
+        StiffnessForm::Series { members, .. } => {
+            json!({ "series": members.iter().map(form_json).collect::<Vec<_>>() })
+        }
+        StiffnessForm::Parallel { members, .. } => {
+            json!({ "parallel": members.iter().map(form_json).collect::<Vec<_>>() })
+        }
+        StiffnessForm::Axial { k, direction } => {
+            json!({ "axial": k, "direction": [direction.x, direction.y, direction.z] })
+        }
+        StiffnessForm::Rigid(r) => json!({ "rigid": r.name() }),
+    }
+}
+
+/// Every spring number of a JSON stiffness form × `factor`; `None` for a
+/// form this function does not know (a component).
+fn scale_json(v: &Value, factor: f64) -> Option<Value> {
+    let obj = v.as_object()?;
+    let mut out = obj.clone();
+    let scale_nums = |a: &Value| -> Option<Value> {
+        Some(Value::Array(
+            a.as_array()?
+                .iter()
+                .map(|x| x.as_f64().map(|f| json!(f * factor)))
+                .collect::<Option<Vec<_>>>()?,
+        ))
+    };
+    if let Some(d) = obj.get("diagonal") {
+        out.insert("diagonal".into(), scale_nums(d)?);
+    } else if let Some(m) = obj.get("matrix") {
+        let rows = m
+            .as_array()?
+            .iter()
+            .map(scale_nums)
+            .collect::<Option<Vec<_>>>()?;
+        out.insert("matrix".into(), Value::Array(rows));
+    } else if let Some(k) = obj.get("axial") {
+        out.insert("axial".into(), json!(k.as_f64()? * factor));
+    } else if obj.contains_key("rigid") {
+    } else if let Some(key) = ["series", "parallel"]
+        .into_iter()
+        .find(|k| obj.contains_key(*k))
+    {
+        let members = obj[key]
+            .as_array()?
+            .iter()
+            .map(|m| scale_json(m, factor))
+            .collect::<Option<Vec<_>>>()?;
+        out.insert(key.into(), Value::Array(members));
+    } else {
+        return None;
+    }
+    Some(Value::Object(out))
+}
+
+fn scale_numbers(v: &Value, factor: f64) -> Value {
+    match v {
+        Value::Number(n) => n.as_f64().map_or(v.clone(), |f| json!(f * factor)),
+        Value::Array(a) => Value::Array(a.iter().map(|x| scale_numbers(x, factor)).collect()),
+        other => other.clone(),
+    }
+}
+
+/// The model file with the fitted effect added; `why` goes into the notes.
+pub fn apply(
+    raw: &RawModel,
+    model: &crate::model::Model,
+    cand: &Candidate,
+    values: &[f64],
+    why: &str,
+) -> RawModel {
+    let mut out = raw.clone();
+    let tag = format!("modescope diagnose added {}: {why}", cand.label);
+    match &cand.change {
+        Change::Joint {
+            connection,
+            direction,
+            base,
+            size,
+        } => {
+            let c = &mut out.connections[*connection];
+            let old = c.stiffness.to_string();
+            let k = joint_matrix(base, *direction, values[0], *size);
+            c.stiffness = matrix_json(&k);
+            append(
+                &mut c.note,
+                &format!(
+                    "joint compliance added by modescope diagnose: a spring of {:.4e} N/m along {} in series with the former form {old}",
+                    values[0],
+                    direction.name()
+                ),
+            );
+        }
+        Change::Rotational { axes, .. } => {
+            let extra = form_json(&super::candidates::rotational_form(
+                axes, values[0], values[1],
+            ));
+            for name in std::iter::once(cand.location.clone().unwrap_or_default()) {
+                if let Some(c) = out.connections.iter_mut().find(|c| c.name == name) {
+                    c.stiffness = json!({ "parallel": [c.stiffness.clone(), extra.clone()] });
+                    append(
+                        &mut c.note,
+                        &format!(
+                            "rotational stiffness added by modescope diagnose: bending {:.4e} N·m/rad, torsion {:.4e} N·m/rad in parallel",
+                            values[0], values[1]
+                        ),
+                    );
+                }
+            }
+        }
+        Change::Mass { body } => {
+            let b = &mut out.bodies[*body];
+            let f = 1.0 + values[0];
+            b.mass *= f;
+            b.inertia = scale_numbers(&b.inertia, f);
+            append(
+                &mut b.note,
+                &format!("missing mass added by modescope diagnose: mass and inertia × {f:.6} (+{:.2} %), centre of mass kept", 100.0 * values[0]),
+            );
+        }
+        Change::Floor { rotational } => {
+            let new = form_json(&floor_form(*rotational, values[0], values[1]));
+            let stiffness = match &raw.floor {
+                Some(f) if f.condition == "compliant" => f
+                    .stiffness
+                    .clone()
+                    .map_or(new.clone(), |old| json!({ "series": [old, new] })),
+                _ => new,
+            };
+            let extra = raw
+                .floor
+                .as_ref()
+                .map(|f| f.extra.clone())
+                .unwrap_or_default();
+            out.floor = Some(RawFloor {
+                condition: "compliant".into(),
+                stiffness: Some(stiffness),
+                extra,
+            });
+        }
+        Change::Load { ratios } => {
+            for &(i, r) in ratios {
+                let factor = r.powf(values[0]);
+                let c = &mut out.connections[i];
+                let scaled = scale_json(&c.stiffness, factor).unwrap_or_else(|| {
+                    let k = model.connections[i]
+                        .stiffness
+                        .effective()
+                        .map(|e| e.k * factor)
+                        .unwrap_or_default();
+                    let n = if model.connections[i]
+                        .stiffness
+                        .effective()
+                        .is_ok_and(|e| e.transmits_moment)
+                    {
+                        6
+                    } else {
+                        3
+                    };
+                    matrix_json(&nalgebra::DMatrix::from_fn(n, n, |a, b| k[(a, b)]))
+                });
+                c.stiffness = scaled;
+                append(
+                    &mut c.note,
+                    &format!(
+                        "load-dependent stiffness by modescope diagnose: × {factor:.6} = (|F|/mean|F| = {r:.4})^β, β = {:.4}",
+                        values[0]
+                    ),
+                );
+            }
+        }
+    }
+    append(&mut out.note, &tag);
+    out
+}

@@ -1,0 +1,259 @@
+//! Model updating (spec §4): why a model disagrees with its test, named as
+//! one missing effect with a location and physical parameters, and the
+//! model with that effect added.
+//!
+//! [`diagnose`] enumerates every candidate ([`candidates`]), fits each to
+//! the measured frequencies and shapes by Levenberg–Marquardt with analytic
+//! modal sensitivities ([`sensitivity`], [`fit`]), ranks them against the
+//! nominal model by a penalised likelihood ([`rank`]) and writes the winner
+//! into the model file ([`apply`]). [`diagnose_iterate`] repeats until
+//! nothing beats the noise. Both take a progress callback and a
+//! cancellation check, so a GUI worker thread can run them.
+
+pub mod apply;
+pub mod candidates;
+pub mod fit;
+pub mod rank;
+pub mod report;
+pub mod sensitivity;
+
+use std::time::Instant;
+
+/// Leading candidates refitted with a finer scan and several starts.
+const POLISHED: usize = 4;
+
+pub use candidates::{Candidate, EffectKind, JointDirection};
+pub use fit::{Fit, FitSettings};
+pub use report::{DiagnoseReport, Effect, ModeDisagreement, Parameter, RankedCandidate};
+pub use sensitivity::Noise;
+
+use crate::correlate::{self, Measured};
+use crate::model::{self, Model, ModelError, RawModel};
+use crate::solve::SolveError;
+
+/// Why a diagnosis could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum UpdateError {
+    /// The model file is not valid (also an updated model that failed its
+    /// own check, which would be a bug).
+    #[error("model")]
+    Model(#[source] ModelError),
+    /// A model variant could not be solved.
+    #[error("solving the model")]
+    Solve(#[source] SolveError),
+    /// The nominal model could not be compared with the test.
+    #[error("comparing the model with the test")]
+    Correlate(#[source] correlate::CorrelateError),
+    /// One candidate could not be fitted (skipped in a diagnosis).
+    #[error("candidate `{label}`: {message}")]
+    Candidate {
+        /// The candidate.
+        label: String,
+        /// What went wrong.
+        message: String,
+    },
+    /// The caller cancelled.
+    #[error("cancelled")]
+    Cancelled,
+}
+
+/// Where a diagnosis is: candidate `index` (1-based) of `of`, by name.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Progress {
+    /// 1-based candidate being fitted; 0 while the nominal model is solved.
+    pub index: usize,
+    /// Candidates in this step.
+    pub of: usize,
+    /// Its label, e.g. `joint_compliance z @ mount_a`.
+    pub name: String,
+    /// Step of an iterated diagnosis (1-based).
+    pub step: usize,
+}
+
+/// Options of a diagnosis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DiagnoseOptions {
+    /// The stated noise of the test.
+    pub noise: Noise,
+    /// Prior probability that nothing is missing (0..1, default 0.5).
+    pub prior_none: f64,
+    /// Scan and iteration counts of each fit.
+    pub fit: FitSettings,
+    /// Spring standing for an exact constraint that gets a compliance, as
+    /// a multiple of the model's largest stiffness (default 1e3).
+    pub rigid_factor: f64,
+    /// Most steps of [`diagnose_iterate`] (default 4).
+    pub max_steps: usize,
+    /// Kinds to consider (default all five).
+    pub kinds: Vec<EffectKind>,
+}
+
+impl Default for DiagnoseOptions {
+    fn default() -> Self {
+        DiagnoseOptions {
+            noise: Noise::default(),
+            prior_none: 0.5,
+            fit: FitSettings::default(),
+            rigid_factor: 1e3,
+            max_steps: 4,
+            kinds: EffectKind::EFFECTS.to_vec(),
+        }
+    }
+}
+
+/// One diagnosis: the effect that best explains how `measured` departs
+/// from the model `raw` (kind `none` when nothing beats the noise), with
+/// the updated model in the report. `progress` is called before each
+/// candidate; `cancel` is polled between model evaluations and makes the
+/// call return [`UpdateError::Cancelled`].
+pub fn diagnose(
+    raw: &RawModel,
+    measured: &Measured,
+    options: &DiagnoseOptions,
+    progress: &mut dyn FnMut(Progress),
+    cancel: &dyn Fn() -> bool,
+) -> Result<DiagnoseReport, UpdateError> {
+    diagnose_step(raw, measured, options, 1, progress, cancel)
+}
+
+/// Repeats [`diagnose`] on the updated model (name, add, re-fit) until
+/// `none` wins or `max_steps` is reached; one report per step, the last
+/// one naming `none` unless the step limit stopped it.
+pub fn diagnose_iterate(
+    raw: &RawModel,
+    measured: &Measured,
+    options: &DiagnoseOptions,
+    progress: &mut dyn FnMut(Progress),
+    cancel: &dyn Fn() -> bool,
+) -> Result<Vec<DiagnoseReport>, UpdateError> {
+    let mut steps: Vec<DiagnoseReport> = Vec::new();
+    let mut current = raw.clone();
+    for step in 1..=options.max_steps.max(1) {
+        let r = diagnose_step(&current, measured, options, step, progress, cancel)?;
+        let done = r.effect.kind == EffectKind::None;
+        current = r.updated.clone();
+        steps.push(r);
+        if done {
+            break;
+        }
+    }
+    Ok(steps)
+}
+
+fn validate(raw: &RawModel) -> Result<Model, UpdateError> {
+    let name = raw.name.clone().unwrap_or_else(|| "model".into());
+    model::validate(raw, &name)
+        .map(|(m, _)| m)
+        .map_err(UpdateError::Model)
+}
+
+fn diagnose_step(
+    raw: &RawModel,
+    measured: &Measured,
+    options: &DiagnoseOptions,
+    step: usize,
+    progress: &mut dyn FnMut(Progress),
+    cancel: &dyn Fn() -> bool,
+) -> Result<DiagnoseReport, UpdateError> {
+    let start = Instant::now();
+    let base = validate(raw)?;
+    let problem = sensitivity::Problem::new(&base, measured, options.noise);
+    let tested_floor = measured.floor.resolve(&base.floor);
+    let cands: Vec<Candidate> = candidates::enumerate(&base, &tested_floor, options.rigid_factor)
+        .into_iter()
+        .filter(|c| options.kinds.contains(&c.kind))
+        .collect();
+    progress(Progress {
+        index: 0,
+        of: cands.len(),
+        name: "nominal model".into(),
+        step,
+    });
+    let nominal = sensitivity::evaluate(&problem, None, &[], false)?;
+    let (_, nominal_modes) =
+        correlate::correlate(&base, measured).map_err(UpdateError::Correlate)?;
+    let mut fits: Vec<(Candidate, Fit)> = Vec::new();
+    let mut evaluations = 1;
+    let mut skipped = Vec::new();
+    for (i, c) in cands.iter().enumerate() {
+        if cancel() {
+            return Err(UpdateError::Cancelled);
+        }
+        progress(Progress {
+            index: i + 1,
+            of: cands.len(),
+            name: c.label.clone(),
+            step,
+        });
+        match fit::fit(&problem, c, &options.fit, cancel) {
+            Ok(f) => {
+                evaluations += f.evaluations;
+                fits.push((c.clone(), f));
+            }
+            Err(UpdateError::Cancelled) => return Err(UpdateError::Cancelled),
+            Err(e) => skipped.push(format!("{}: {e}", c.label)),
+        }
+    }
+    let kinds: Vec<EffectKind> = fits.iter().map(|(c, _)| c.kind).collect();
+    let priors = rank::priors(&kinds, options.prior_none);
+    let n_data = problem.data_count();
+    let scored = |fits: &[(Candidate, Fit)]| {
+        let scored_in: Vec<(f64, usize, f64)> = fits
+            .iter()
+            .zip(&priors)
+            .map(|((c, f), &p)| (f.evaluation.chi2, c.params.len(), p))
+            .collect();
+        rank::score(nominal.chi2, &scored_in, n_data, options.prior_none)
+    };
+    // Polish the leaders: a finer scan and several starts, so that a local
+    // minimum does not decide the ranking.
+    let (_, _, first) = scored(&fits);
+    let mut order: Vec<usize> = (0..fits.len()).collect();
+    order.sort_by(|a, b| first[*a].score.total_cmp(&first[*b].score));
+    let fine = FitSettings {
+        scan_points: 2 * options.fit.scan_points + 1,
+        starts: 3,
+        ..options.fit
+    };
+    for &i in order.iter().take(POLISHED) {
+        if cancel() {
+            return Err(UpdateError::Cancelled);
+        }
+        let c = fits[i].0.clone();
+        progress(Progress {
+            index: i + 1,
+            of: cands.len(),
+            name: format!("{} (refining)", c.label),
+            step,
+        });
+        match fit::fit(&problem, &c, &fine, cancel) {
+            Ok(f) => {
+                evaluations += f.evaluations;
+                if f.evaluation.chi2 < fits[i].1.evaluation.chi2 {
+                    fits[i].1 = f;
+                }
+            }
+            Err(UpdateError::Cancelled) => return Err(UpdateError::Cancelled),
+            Err(_) => {}
+        }
+    }
+    let (s2, none_score, scores) = scored(&fits);
+    let inputs = report::Inputs {
+        raw,
+        base: &base,
+        measured,
+        options,
+        nominal: &nominal,
+        nominal_modes: &nominal_modes,
+        fits: &fits,
+        scores: &scores,
+        none_score,
+        noise_scale: s2,
+        n_data,
+        evaluations,
+        skipped,
+        step,
+        started: start,
+    };
+    report::build(&inputs)
+}

@@ -1,0 +1,562 @@
+//! The diagnosis report: where model and test disagree (which modes, too
+//! stiff or too soft, which bodies and connections carry them), the winning
+//! effect with its parameters and a sentence on why, the ranked runners-up,
+//! the gap before and after, and the updated model. [`DiagnoseReport::to_json`]
+//! holds the fields of spec §4.
+
+use std::time::Instant;
+
+use serde_json::{json, Map, Value};
+
+use super::candidates::{Candidate, EffectKind};
+use super::fit::Fit;
+use super::rank::Scored;
+use super::sensitivity::{Evaluation, Noise};
+use super::{apply, DiagnoseOptions, UpdateError};
+use crate::correlate::{self, Correlation, Gap, Measured};
+use crate::model::{Model, RawModel};
+use crate::solve::{component_words, ModeSet};
+
+/// One fitted parameter.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Parameter {
+    /// Name with unit, e.g. `stiffness_n_per_m`.
+    pub name: String,
+    /// Unit in words.
+    pub unit: &'static str,
+    /// Value, in `unit`.
+    pub value: f64,
+    /// 1σ, in `unit` (infinite when undetermined).
+    pub sigma: f64,
+}
+
+/// The named effect.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Effect {
+    /// Its kind (`none` when nothing beats the noise).
+    pub kind: EffectKind,
+    /// Connection or body name, where the kind has one.
+    pub location: Option<String>,
+    /// Other connections that stand for the same hypothesis (rotational
+    /// stiffness between the same two bodies).
+    pub equivalent: Vec<String>,
+    /// Its parameters.
+    pub parameters: Vec<Parameter>,
+    /// Why, in one sentence.
+    pub why: String,
+}
+
+/// One hypothesis in the ranking.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RankedCandidate {
+    /// Kind.
+    pub kind: EffectKind,
+    /// Location, where it has one.
+    pub location: Option<String>,
+    /// Label, e.g. `joint_compliance z @ mount_a`.
+    pub label: String,
+    /// Fitted parameters.
+    pub parameters: Vec<Parameter>,
+    /// Misfit at the optimum.
+    pub chi2: f64,
+    /// The ranking score (lower is better).
+    pub score: f64,
+    /// Score behind the winner (0 for the winner).
+    pub behind: f64,
+    /// The gap this candidate leaves.
+    pub gap: Gap,
+}
+
+/// How one measured mode departs from its model partner.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModeDisagreement {
+    /// Measured mode, 0-based.
+    pub measured: usize,
+    /// Measured frequency, Hz.
+    pub measured_hz: f64,
+    /// Model frequency, Hz.
+    pub model_hz: f64,
+    /// `100 (f_model − f_measured)/f_measured`, %.
+    pub error_percent: f64,
+    /// MAC.
+    pub mac: f64,
+    /// Bodies by kinetic energy share (name, 0..1), largest first.
+    pub kinetic: Vec<(String, f64)>,
+    /// Connections by strain energy share, largest first.
+    pub strain: Vec<(String, f64)>,
+    /// The model mode's main motion in words.
+    pub motion: String,
+}
+
+/// A whole diagnosis.
+#[derive(Debug, Clone)]
+pub struct DiagnoseReport {
+    /// Step of an iterated diagnosis (1-based).
+    pub step: usize,
+    /// The effect named.
+    pub effect: Effect,
+    /// Every hypothesis ranked, `none` among them, best first.
+    pub candidates: Vec<RankedCandidate>,
+    /// Gap of the model as given.
+    pub gap_before: Gap,
+    /// Gap of the updated model.
+    pub gap_after: Gap,
+    /// Modes that depart from the model beyond 3σ of frequency noise or
+    /// with MAC below 0.9.
+    pub disagreement: Vec<ModeDisagreement>,
+    /// Where the disagreement is, in words.
+    pub disagreement_words: String,
+    /// The noise model used.
+    pub noise: Noise,
+    /// Factor `s²` by which the stated noise variance was inflated.
+    pub noise_scale: f64,
+    /// Number of data points (residuals).
+    pub data_count: usize,
+    /// Model evaluations spent.
+    pub evaluations: usize,
+    /// Wall time, s.
+    pub seconds: f64,
+    /// Candidates that could not be fitted, with why.
+    pub skipped: Vec<String>,
+    /// The model file with the effect added (unchanged for `none`).
+    pub updated: RawModel,
+}
+
+/// What [`build`] needs.
+pub(super) struct Inputs<'a> {
+    pub raw: &'a RawModel,
+    pub base: &'a Model,
+    pub measured: &'a Measured,
+    pub options: &'a DiagnoseOptions,
+    pub nominal: &'a Evaluation,
+    pub nominal_modes: &'a ModeSet,
+    pub fits: &'a [(Candidate, Fit)],
+    pub scores: &'a [Scored],
+    pub none_score: Scored,
+    pub noise_scale: f64,
+    pub n_data: usize,
+    pub evaluations: usize,
+    pub skipped: Vec<String>,
+    pub step: usize,
+    pub started: Instant,
+}
+
+fn parameters(c: &Candidate, f: &Fit) -> Vec<Parameter> {
+    c.params
+        .iter()
+        .zip(f.values.iter().zip(&f.sigma))
+        .map(|(p, (&value, &sigma))| Parameter {
+            name: p.name.clone(),
+            unit: p.unit,
+            value,
+            sigma,
+        })
+        .collect()
+}
+
+fn disagreement(inp: &Inputs<'_>, corr: &Correlation) -> Vec<ModeDisagreement> {
+    let sf = inp.options.noise.frequency;
+    corr.pairs
+        .iter()
+        .filter(|p| (p.error_percent / 100.0).abs() > 3.0 * sf || p.mac < 0.9)
+        .filter_map(|p| {
+            let mode = inp.nominal_modes.modes.get(p.model_mode - 1)?;
+            let mut kinetic: Vec<(String, f64)> = inp
+                .base
+                .bodies
+                .iter()
+                .zip(&mode.kinetic_energy_fraction)
+                .map(|(b, &e)| (b.name.clone(), e))
+                .collect();
+            kinetic.sort_by(|a, b| b.1.total_cmp(&a.1));
+            kinetic.retain(|(_, e)| *e >= 0.05);
+            let mut strain: Vec<(String, f64)> = inp
+                .base
+                .connections
+                .iter()
+                .zip(&mode.strain_energy_fraction)
+                .map(|(c, &e)| (c.name.clone(), e))
+                .collect();
+            strain.sort_by(|a, b| b.1.total_cmp(&a.1));
+            strain.retain(|(_, e)| *e >= 0.05);
+            strain.truncate(4);
+            let motion = mode
+                .motions
+                .first()
+                .map(|m| {
+                    format!(
+                        "{} {}",
+                        inp.base.bodies[m.body].name,
+                        component_words(m.component)
+                    )
+                })
+                .unwrap_or_default();
+            Some(ModeDisagreement {
+                measured: p.measured,
+                measured_hz: p.measured_hz,
+                model_hz: p.model_hz,
+                error_percent: p.error_percent,
+                mac: p.mac,
+                kinetic,
+                strain,
+                motion,
+            })
+        })
+        .collect()
+}
+
+fn shares(list: &[(String, f64)]) -> String {
+    list.iter()
+        .map(|(n, e)| format!("`{n}` {:.0} %", 100.0 * e))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn disagreement_words(d: &[ModeDisagreement], corr: &Correlation) -> String {
+    if d.is_empty() && corr.unpaired_measured.is_empty() {
+        return "every measured mode agrees with the model within the noise".into();
+    }
+    let mut lines: Vec<String> = d
+        .iter()
+        .map(|m| {
+            let side = if m.error_percent > 0.0 { "below" } else { "above" };
+            let model = if m.error_percent > 0.0 { "too stiff" } else { "too soft" };
+            format!(
+                "measured mode {} ({:.3} Hz) is {:.1} % {side} the model ({:.3} Hz, the model is {model} there), MAC {:.3}; the mode is {}: kinetic energy in {}; strain energy in {}",
+                m.measured + 1,
+                m.measured_hz,
+                (m.error_percent / (1.0 + m.error_percent / 100.0)).abs(),
+                m.model_hz,
+                m.mac,
+                m.motion,
+                shares(&m.kinetic),
+                shares(&m.strain)
+            )
+        })
+        .collect();
+    for &i in &corr.unpaired_measured {
+        lines.push(format!(
+            "{} has no model partner with MAC ≥ 0.5",
+            correlate::gap::measured_name(i, corr.measured_hz[i])
+        ));
+    }
+    lines.join("\n")
+}
+
+fn mode_list(idx: &[usize]) -> String {
+    let n: Vec<usize> = idx.iter().map(|i| i + 1).collect();
+    match n.as_slice() {
+        [] => "no mode".into(),
+        [a] => format!("mode {a}"),
+        _ if n.windows(2).all(|w| w[1] == w[0] + 1) => format!("modes {}–{}", n[0], n[n.len() - 1]),
+        _ => format!(
+            "modes {}",
+            n.iter()
+                .map(|x| x.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
+}
+
+fn param_words(params: &[Parameter]) -> String {
+    params
+        .iter()
+        .map(|p| {
+            let rel = if p.value != 0.0 && p.sigma.is_finite() {
+                format!(" ± {:.0} %", 100.0 * p.sigma / p.value.abs())
+            } else {
+                String::new()
+            };
+            let rel = if p.unit == "1" && p.name == "beta" {
+                format!(" ± {:.3}", p.sigma)
+            } else {
+                rel
+            };
+            format!("{} = {:.3e} {}{rel}", p.name, p.value, p.unit)
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn why(
+    kind: EffectKind,
+    location: Option<&str>,
+    params: &[Parameter],
+    d: &[ModeDisagreement],
+    before: &Gap,
+    after: &Gap,
+) -> String {
+    if kind == EffectKind::None {
+        return format!("no candidate explains the data better than noise of the stated size; the model stands ({})", before.words());
+    }
+    let idx: Vec<usize> = d.iter().map(|m| m.measured).collect();
+    let (lo, hi) = d
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), m| {
+            let e = -m.error_percent / (1.0 + m.error_percent / 100.0);
+            (lo.min(e), hi.max(e))
+        });
+    let motions: Vec<String> = {
+        let mut v: Vec<String> = d.iter().map(|m| m.motion.clone()).collect();
+        v.dedup();
+        v.truncate(3);
+        v
+    };
+    let span = if d.is_empty() {
+        "the measured modes".to_string()
+    } else {
+        let range = if (hi - lo).abs() < 0.5 {
+            format!("{:+.1} %", 0.5 * (lo + hi))
+        } else {
+            format!("{lo:+.1} to {hi:+.1} %")
+        };
+        format!(
+            "{} ({}) measured {range} from the model",
+            mode_list(&idx),
+            motions.join("; ")
+        )
+    };
+    let what = match kind {
+        EffectKind::FloorCompliance => "a compliant floor".to_string(),
+        EffectKind::JointCompliance => format!("a compliance in `{}`", location.unwrap_or("?")),
+        EffectKind::RotationalStiffness => {
+            format!("moments carried by `{}`", location.unwrap_or("?"))
+        }
+        EffectKind::MissingMass => format!("mass missing from `{}`", location.unwrap_or("?")),
+        EffectKind::LoadDependentStiffness => {
+            "mount stiffness growing with static load".to_string()
+        }
+        EffectKind::None => String::new(),
+    };
+    format!(
+        "{span}; {what} with {} explains them: {} → {}",
+        param_words(params),
+        before.words(),
+        after.words()
+    )
+}
+
+fn gap_of_eval(e: &Evaluation) -> Gap {
+    e.correlation.gap
+}
+
+/// Builds the report: the ranking, the winner written into the model and
+/// checked there, the words.
+pub(super) fn build(inp: &Inputs<'_>) -> Result<DiagnoseReport, UpdateError> {
+    let before = &inp.nominal.correlation;
+    let mut ranked: Vec<RankedCandidate> = inp
+        .fits
+        .iter()
+        .zip(inp.scores)
+        .map(|((c, f), s)| RankedCandidate {
+            kind: c.kind,
+            location: c.location.clone(),
+            label: c.label.clone(),
+            parameters: parameters(c, f),
+            chi2: s.chi2,
+            score: s.score,
+            behind: 0.0,
+            gap: gap_of_eval(&f.evaluation),
+        })
+        .collect();
+    ranked.push(RankedCandidate {
+        kind: EffectKind::None,
+        location: None,
+        label: "none".into(),
+        parameters: Vec::new(),
+        chi2: inp.none_score.chi2,
+        score: inp.none_score.score,
+        behind: 0.0,
+        gap: before.gap,
+    });
+    ranked.sort_by(|a, b| a.score.total_cmp(&b.score));
+    let best = ranked.first().map_or(0.0, |r| r.score);
+    for r in &mut ranked {
+        r.behind = r.score - best;
+    }
+    let d = disagreement(inp, before);
+    let words = disagreement_words(&d, before);
+    let winner = ranked
+        .first()
+        .map(|r| r.label.clone())
+        .unwrap_or_else(|| "none".into());
+    let chosen = inp.fits.iter().find(|(c, _)| c.label == winner);
+    let (effect, updated, gap_after) = match chosen {
+        None => (
+            Effect {
+                kind: EffectKind::None,
+                location: None,
+                equivalent: Vec::new(),
+                parameters: Vec::new(),
+                why: why(EffectKind::None, None, &[], &d, &before.gap, &before.gap),
+            },
+            inp.raw.clone(),
+            before.gap,
+        ),
+        Some((c, f)) => {
+            let params = parameters(c, f);
+            let fitted_gap = f.evaluation.correlation.gap;
+            let sentence = why(
+                c.kind,
+                c.location.as_deref(),
+                &params,
+                &d,
+                &before.gap,
+                &fitted_gap,
+            );
+            let updated = apply::apply(inp.raw, inp.base, c, &f.values, &sentence);
+            let name = updated
+                .name
+                .clone()
+                .unwrap_or_else(|| "updated model".into());
+            let (checked, _) =
+                crate::model::validate(&updated, &name).map_err(UpdateError::Model)?;
+            let (after, _) =
+                correlate::correlate(&checked, inp.measured).map_err(UpdateError::Correlate)?;
+            (
+                Effect {
+                    kind: c.kind,
+                    location: c.location.clone(),
+                    equivalent: c.equivalent.clone(),
+                    parameters: params,
+                    why: sentence,
+                },
+                updated,
+                after.gap,
+            )
+        }
+    };
+    Ok(DiagnoseReport {
+        step: inp.step,
+        effect,
+        candidates: ranked,
+        gap_before: before.gap,
+        gap_after,
+        disagreement: d,
+        disagreement_words: words,
+        noise: inp.options.noise,
+        noise_scale: inp.noise_scale,
+        data_count: inp.n_data,
+        evaluations: inp.evaluations,
+        seconds: inp.started.elapsed().as_secs_f64(),
+        skipped: inp.skipped.clone(),
+        updated,
+    })
+}
+
+fn params_json(params: &[Parameter]) -> (Value, Value) {
+    let mut v = Map::new();
+    let mut s = Map::new();
+    for p in params {
+        v.insert(p.name.clone(), json!(p.value));
+        s.insert(
+            p.name.clone(),
+            if p.sigma.is_finite() {
+                json!(p.sigma)
+            } else {
+                Value::Null
+            },
+        );
+    }
+    (Value::Object(v), Value::Object(s))
+}
+
+impl DiagnoseReport {
+    /// The `--json` document: `effect {kind, location, parameters,
+    /// uncertainty, why}`, ranked `candidates`, `gap_before`, `gap_after`,
+    /// and where the disagreement is.
+    pub fn to_json(&self) -> Value {
+        let (values, sigmas) = params_json(&self.effect.parameters);
+        let candidates: Vec<Value> = self
+            .candidates
+            .iter()
+            .map(|c| {
+                let (v, s) = params_json(&c.parameters);
+                json!({
+                    "kind": c.kind.name(), "location": c.location, "label": c.label,
+                    "parameters": v, "uncertainty": s, "chi2": c.chi2, "score": c.score,
+                    "behind": c.behind, "gap": c.gap.to_json(),
+                })
+            })
+            .collect();
+        let disagreement: Vec<Value> = self
+            .disagreement
+            .iter()
+            .map(|m| {
+                json!({
+                    "measured": m.measured + 1, "measured_hz": m.measured_hz, "model_hz": m.model_hz,
+                    "error_percent": m.error_percent, "mac": m.mac,
+                    "model": if m.error_percent > 0.0 { "too_stiff" } else { "too_soft" },
+                    "motion": m.motion,
+                    "kinetic_energy": m.kinetic.iter().map(|(n, e)| json!({"body": n, "fraction": e})).collect::<Vec<_>>(),
+                    "strain_energy": m.strain.iter().map(|(n, e)| json!({"connection": n, "fraction": e})).collect::<Vec<_>>(),
+                })
+            })
+            .collect();
+        json!({
+            "step": self.step,
+            "effect": {
+                "kind": self.effect.kind.name(),
+                "location": self.effect.location,
+                "equivalent_locations": self.effect.equivalent,
+                "parameters": values,
+                "uncertainty": sigmas,
+                "why": self.effect.why,
+            },
+            "candidates": candidates,
+            "gap_before": self.gap_before.to_json(),
+            "gap_after": self.gap_after.to_json(),
+            "disagreement": disagreement,
+            "disagreement_words": self.disagreement_words,
+            "criterion": {
+                "score": "chi2 / s2 + p ln N - 2 ln prior",
+                "noise_frequency": self.noise.frequency,
+                "noise_shape": self.noise.shape,
+                "s2": self.noise_scale,
+                "data_points": self.data_count,
+            },
+            "evaluations": self.evaluations,
+            "seconds": self.seconds,
+            "skipped": self.skipped,
+        })
+    }
+
+    /// The report for people.
+    pub fn to_text(&self, runners_up: usize) -> String {
+        let mut s = String::new();
+        s.push_str(&format!("step {}: where the model disagrees\n", self.step));
+        for line in self.disagreement_words.lines() {
+            s.push_str(&format!("  {line}\n"));
+        }
+        let loc = self
+            .effect
+            .location
+            .as_deref()
+            .map(|l| format!(" at `{l}`"))
+            .unwrap_or_default();
+        s.push_str(&format!("effect: {}{loc}\n", self.effect.kind.name()));
+        if !self.effect.parameters.is_empty() {
+            s.push_str(&format!("  {}\n", param_words(&self.effect.parameters)));
+        }
+        s.push_str(&format!("  why: {}\n", self.effect.why));
+        s.push_str(&format!(
+            "gap before: {}\ngap after:  {}\n",
+            self.gap_before.words(),
+            self.gap_after.words()
+        ));
+        s.push_str(
+            "ranking (score: chi2/s2 + p ln N - 2 ln prior; behind = score above the winner):\n",
+        );
+        for c in self.candidates.iter().take(runners_up + 1) {
+            s.push_str(&format!(
+                "  {:<48} behind {:>9.1}  chi2 {:>10.1}  {}\n",
+                c.label,
+                c.behind,
+                c.chi2,
+                c.gap.words()
+            ));
+        }
+        s
+    }
+}

@@ -264,7 +264,13 @@ fn param_words(params: &[Parameter]) -> String {
         .iter()
         .map(|p| {
             let rel = if p.value != 0.0 && p.sigma.is_finite() {
-                format!(" ± {:.0} %", 100.0 * p.sigma / p.value.abs())
+                // Two significant digits, so a tight fit does not read "± 0 %".
+                let pct = 100.0 * p.sigma / p.value.abs();
+                if pct >= 10.0 {
+                    format!(" ± {pct:.0} %")
+                } else {
+                    format!(" ± {pct:.2} %")
+                }
             } else {
                 String::new()
             };
@@ -273,7 +279,13 @@ fn param_words(params: &[Parameter]) -> String {
             } else {
                 rel
             };
-            format!("{} = {:.3e} {}{rel}", p.name, p.value, p.unit)
+            // A dimensionless parameter (unit "1") prints no unit.
+            let unit = if p.unit == "1" {
+                String::new()
+            } else {
+                format!(" {}", p.unit)
+            };
+            format!("{} = {:.3e}{unit}{rel}", p.name, p.value)
         })
         .collect::<Vec<_>>()
         .join(", ")

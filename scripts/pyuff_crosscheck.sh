@@ -25,7 +25,8 @@ fi
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 mkdir -p "$work/out" "$work/in"
-cargo_test=(cargo test --no-default-features --test uff_samples)
+# Same features as the test run of .ci/run, so the build is shared with it.
+cargo_test=(cargo test --all-features --test uff_samples)
 MODESCOPE_UFF_OUT="$work/out" "${cargo_test[@]}" -- --ignored --exact write_files_for_pyuff
 "$py" tests/uff_pyuff.py check "$work/out"
 "$py" tests/uff_pyuff.py write "$work/in"

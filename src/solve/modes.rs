@@ -52,7 +52,8 @@ pub struct Mode {
     /// Modal effective mass over the total rigid-body mass in each of
     /// [`DIRECTIONS`].
     pub effective_mass_fraction: [f64; 6],
-    /// Bodies by kinetic energy, largest first.
+    /// Every body, ordered by the share of kinetic energy in its largest
+    /// component, largest first (the first is the mode's dominant motion).
     pub motions: Vec<BodyMotion>,
     /// The largest motion in words, e.g. `breadboard: rotation about y, 71 %`.
     pub dominant: String,

@@ -216,3 +216,170 @@ fn screenshots_and_gifs_have_the_chosen_size() {
     let bytes = std::fs::read(gif).unwrap();
     assert!(bytes.starts_with(b"GIF89a"));
 }
+
+/// The example shaker test: the monochromator with its crystal-2 chamber
+/// 25 % heavier than modelled (`examples/make_dmm_test.rs`).
+fn dmm_test() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/dmm_test.uff")
+}
+
+fn gap_rms(app: &App) -> f64 {
+    let s = app.state.solution.as_ref().expect("solved");
+    let c = s
+        .correlation
+        .as_ref()
+        .expect("correlated")
+        .as_ref()
+        .expect("fits");
+    c.correlation.gap.freq_rel_rms.expect("pairs count")
+}
+
+#[test]
+fn measured_data_diagnose_apply_and_undo_walk_through_the_panel() {
+    let mut h = harness();
+    assert!(
+        h.state_mut().state.open_measured(&dmm_test()),
+        "{}",
+        h.state().state.status
+    );
+    h.run();
+    // Frequencies side by side, as `correlate` gives them.
+    let model = h.state().state.solution.as_ref().unwrap().model.clone();
+    let (measured, _) = modescope::testgeom::load_measured(&dmm_test(), &model, None).unwrap();
+    let (c, _) = modescope::correlate::correlate(&model, &measured).unwrap();
+    for p in c.pairs.iter().filter(|p| p.counted) {
+        h.get_by_label(&format!("{:+6.2} %", p.error_percent));
+    }
+    let before = gap_rms(h.state());
+    assert!((before - c.gap.freq_rel_rms.unwrap()).abs() < 1e-12);
+    assert!(before > 0.04, "the hidden mass shows: {before}");
+
+    // Picking measured mode 4 shows its paired model mode in the view.
+    let pair = c.pairs.iter().find(|p| p.measured == 3).unwrap();
+    h.get_all_by_label("4").next().unwrap().click();
+    h.run();
+    assert_eq!(h.state().state.shown_mode().unwrap().index, pair.model_mode);
+    let m = h.state().state.measurement.as_ref().unwrap();
+    assert!(m.show_measured && m.selected == 3);
+
+    // Diagnose (inline in tests) names the hidden effect with its location.
+    h.get(by().label("Diagnose").role(Role::Button))
+        .click_accesskit();
+    h.run();
+    h.get_by_label("missing_mass at crystal2_chamber");
+    let report = h
+        .state()
+        .state
+        .measurement
+        .as_ref()
+        .unwrap()
+        .report
+        .clone()
+        .unwrap();
+    let fraction = report.effect.parameters[0].value;
+    assert!((fraction - 0.25).abs() < 0.02, "mass fraction {fraction}");
+
+    // Apply: one undoable edit; the gap shrinks to about the noise.
+    h.get(by().label("Apply").role(Role::Button))
+        .click_accesskit();
+    h.run();
+    let after = gap_rms(h.state());
+    assert!(after < 0.005, "gap after {after}");
+    assert!((after - report.gap_after.freq_rel_rms.unwrap()).abs() < 1e-6);
+    let steps = h.state().state.measurement.as_ref().unwrap().steps.len();
+    assert_eq!(steps, 2);
+    let chamber = |a: &App| {
+        a.state
+            .doc
+            .raw
+            .bodies
+            .iter()
+            .find(|b| b.name == "crystal2_chamber")
+            .unwrap()
+            .mass
+    };
+    assert!((chamber(h.state()) / 200.0 - 1.0 - fraction).abs() < 1e-9);
+
+    h.get_by_label("Undo").click();
+    h.run();
+    assert_eq!(chamber(h.state()), 200.0);
+    assert!((gap_rms(h.state()) - before).abs() < 1e-12);
+    assert_eq!(h.state().state.measurement.as_ref().unwrap().steps.len(), 1);
+}
+
+#[test]
+fn a_uff_node_moved_to_another_body_changes_the_correlation_and_moves_back() {
+    let mut h = harness();
+    assert!(h.state_mut().state.open_measured(&dmm_test()));
+    h.run();
+    let mac = |a: &App| {
+        let s = a.state.solution.as_ref().unwrap();
+        s.correlation
+            .as_ref()
+            .unwrap()
+            .as_ref()
+            .unwrap()
+            .correlation
+            .gap
+            .mac_mean
+            .unwrap()
+    };
+    let good = mac(h.state());
+    h.state_mut().state.set_node_body(107, Some("base_frame"));
+    h.run();
+    assert!(mac(h.state()) < good - 0.01, "{} vs {good}", mac(h.state()));
+    h.state_mut().state.set_node_body(107, None);
+    h.run();
+    assert!((mac(h.state()) - good).abs() < 1e-12);
+    // A body the model lacks is refused with the node named, nothing moved.
+    h.state_mut().state.set_node_body(107, Some("no_such_body"));
+    assert!(
+        h.state().state.status.contains("node 107"),
+        "{}",
+        h.state().state.status
+    );
+    assert!((mac(h.state()) - good).abs() < 1e-12);
+}
+
+#[test]
+fn diagnose_on_the_solver_thread_reports_progress_and_cancels() {
+    let waker: modescope::worker::Waker = Box::new(|| {});
+    let mut state = AppState::example(Some(waker)).unwrap();
+    assert!(!state.is_inline());
+    assert!(state.wait_for_solution(Duration::from_secs(60)));
+    assert!(state.open_measured(&dmm_test()), "{}", state.status);
+    assert!(state.wait_for_solution(Duration::from_secs(60)));
+    let poll_until = |state: &mut AppState, done: &dyn Fn(&AppState) -> bool| {
+        let deadline = std::time::Instant::now() + Duration::from_secs(120);
+        while !done(state) && std::time::Instant::now() < deadline {
+            std::thread::sleep(Duration::from_millis(5));
+            state.poll();
+        }
+        done(state)
+    };
+    state.start_diagnose();
+    let leaders = |s: &AppState| {
+        s.measurement
+            .as_ref()
+            .and_then(|m| m.running.as_ref())
+            .is_some_and(|r| !r.leaders.is_empty())
+    };
+    assert!(
+        poll_until(&mut state, &leaders),
+        "progress with a provisional ranking"
+    );
+    state.cancel_diagnose();
+    assert!(state.measurement.as_ref().unwrap().running.is_none());
+    assert!(state.status.contains("cancelled"), "{}", state.status);
+    // A cancelled run never reports.
+    std::thread::sleep(Duration::from_millis(300));
+    state.poll();
+    assert!(state.measurement.as_ref().unwrap().report.is_none());
+
+    state.start_diagnose();
+    let done = |s: &AppState| s.measurement.as_ref().unwrap().report.is_some();
+    assert!(poll_until(&mut state, &done), "{}", state.status);
+    let r = state.measurement.as_ref().unwrap().report.clone().unwrap();
+    assert_eq!(r.effect.kind.name(), "missing_mass");
+    assert_eq!(r.effect.location.as_deref(), Some("crystal2_chamber"));
+}

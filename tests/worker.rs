@@ -37,6 +37,7 @@ fn solve_request(raw: RawModel) -> Request {
         raw: Arc::new(raw),
         file: "chain.json".into(),
         with_static: true,
+        measured: None,
     })
 }
 

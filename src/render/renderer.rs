@@ -389,6 +389,25 @@ impl Renderer {
 }
 
 /// Radius about the camera target that holds the model and its grid, m.
+/// Where a world point (m) appears in a viewport `size` wide and high (any
+/// unit, e.g. egui points), measured from its top-left corner with y down,
+/// under the same projection as [`Renderer::prepare`]; `None` behind the eye.
+pub fn project_point(
+    scene: &Scene,
+    camera: &Camera,
+    size: [f32; 2],
+    p: glam::Vec3,
+) -> Option<[f32; 2]> {
+    let [w, h] = size.map(|x| x.max(1.0));
+    let radius = scene_radius(scene, camera);
+    let clip = camera.projection(w / h, radius) * camera.view() * p.extend(1.0);
+    if clip.w <= 1e-9 {
+        return None;
+    }
+    let ndc = clip.truncate() / clip.w;
+    Some([0.5 * (ndc.x + 1.0) * w, 0.5 * (1.0 - ndc.y) * h])
+}
+
 fn scene_radius(scene: &Scene, camera: &Camera) -> f32 {
     let d = scene.diagonal();
     let lo = scene.bounds_min - glam::Vec3::splat(0.35 * d);

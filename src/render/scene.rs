@@ -368,6 +368,18 @@ impl Scene {
         best
     }
 
+    /// Metres of display displacement per unit of `shape` at phase 0 for an
+    /// amplitude (fraction of the diagonal), as [`Self::poses`] uses it;
+    /// 0 for a shape that does not move any drawn point.
+    pub fn display_scale(&self, shape: &[f64], amplitude: f64) -> f64 {
+        let max = self.max_point_displacement(shape);
+        if max.is_finite() && max > 0.0 && amplitude.is_finite() {
+            amplitude * self.diagonal() as f64 / max
+        } else {
+            0.0
+        }
+    }
+
     /// The display pose of every body; `None` = at rest.
     pub fn poses(&self, motion: Option<&Motion<'_>>) -> Result<Vec<BodyPose>, RenderError> {
         let rest = || self.bodies.iter().map(|b| BodyPose::rest(b.com)).collect();

@@ -53,6 +53,18 @@ impl App {
                     });
             });
         egui::Panel::bottom("status").show(ui, |ui| self.status_ui(ui));
+        if self.state.measurement.is_some() {
+            egui::Panel::right("test")
+                .default_size(400.0)
+                .resizable(true)
+                .show(ui, |ui| {
+                    egui::ScrollArea::vertical()
+                        .id_salt("test_scroll")
+                        .show(ui, |ui| {
+                            super::measured_ui::test_panel_ui(ui, &mut self.state)
+                        });
+                });
+        }
         egui::CentralPanel::default().show(ui, |ui| {
             if let Some(a) = viewport::toolbar_ui(ui, &mut self.state) {
                 action = Some(a);

@@ -11,12 +11,17 @@
 //! stay on screen.
 
 pub mod app;
+pub mod correlation_plots;
+pub mod diagnose_job;
 pub mod edit;
 pub mod history;
+pub mod measured_ui;
+pub mod measurement;
 pub mod modes_ui;
 pub mod panel;
 pub mod plot;
 pub mod screenshot;
+pub mod sensor_overlay;
 pub mod state;
 pub mod viewport;
 pub mod window;

@@ -10,6 +10,7 @@ use super::state::AppState;
 /// The whole side panel.
 pub fn side_panel_ui(ui: &mut Ui, state: &mut AppState) {
     file_ui(ui, state);
+    super::measured_ui::open_measured_ui(ui, state);
     ui.separator();
     if let Some(err) = &state.error {
         egui::Frame::new()

@@ -15,6 +15,7 @@ use crate::worker::{run_solve, Outcome, Request, SolveRequest, Solved, Waker, Wo
 
 use super::edit::Param;
 use super::history::History;
+use super::measurement::Measurement;
 
 /// The built-in example model, shown when the app starts without a file.
 pub const EXAMPLE_JSON: &str = include_str!("../../models/dmm.json");
@@ -144,7 +145,7 @@ pub struct AppState {
     pub doc: Document,
     /// Undo and redo.
     pub history: History,
-    solver: Solver,
+    pub(super) solver: Solver,
     /// The last good solution (kept on screen while an edit is invalid).
     pub solution: Option<Arc<Solved>>,
     /// Why the current edit cannot be solved, if it cannot.
@@ -179,6 +180,10 @@ pub struct AppState {
     pub last_latency: Option<Duration>,
     /// Time of the last solve itself.
     pub last_solve_time: Option<Duration>,
+    /// Measured modal data open beside the model, if any.
+    pub measurement: Option<Measurement>,
+    /// The path typed in the measured-data field.
+    pub measured_text: String,
     last_edit: Option<Instant>,
     last_autosave: Option<Instant>,
 }
@@ -221,6 +226,8 @@ impl AppState {
             shown_post_time: None,
             last_latency: None,
             last_solve_time: None,
+            measurement: None,
+            measured_text: String::new(),
             last_edit: None,
             last_autosave: None,
         };
@@ -250,10 +257,21 @@ impl AppState {
             raw: Arc::new(self.doc.raw.clone()),
             file: self.doc.file_name.clone(),
             with_static: true,
+            measured: self
+                .measurement
+                .as_ref()
+                .map(|m| (Arc::clone(&m.raw), m.file_name.clone())),
         };
         let now = Instant::now();
         match &self.solver {
             Solver::Thread(w) => {
+                // A new request supersedes a diagnosis under way.
+                if let Some(run) = self.measurement.as_mut().and_then(|m| m.running.take()) {
+                    self.status = format!(
+                        "diagnosis stopped by the edit at {:.0} %: press Diagnose again",
+                        100.0 * run.fraction
+                    );
+                }
                 self.posted = w.post(Request::Solve(req));
                 self.post_times.insert(self.posted, now);
             }
@@ -267,16 +285,21 @@ impl AppState {
         }
     }
 
-    /// Takes every waiting result, keeping the newest; call once a frame.
+    /// Takes every waiting result, showing the newest solve and every
+    /// task message; call once a frame.
     pub fn poll(&mut self) {
-        let mut newest = None;
+        let mut replies = Vec::new();
         if let Solver::Thread(w) = &self.solver {
             while let Some(r) = w.try_recv() {
-                newest = Some(r);
+                replies.push(r);
             }
         }
-        if let Some(r) = newest {
-            self.apply(r.generation, r.outcome);
+        let is_solve = |o: &Outcome| !matches!(o, Outcome::Progress { .. } | Outcome::TaskDone(_));
+        let last_solve = replies.iter().rposition(|r| is_solve(&r.outcome));
+        for (i, r) in replies.into_iter().enumerate() {
+            if !is_solve(&r.outcome) || Some(i) == last_solve {
+                self.apply(r.generation, r.outcome);
+            }
         }
         self.autosave_if_due();
     }
@@ -300,7 +323,7 @@ impl AppState {
         }
     }
 
-    fn apply(&mut self, generation: u64, outcome: Outcome) {
+    pub(super) fn apply(&mut self, generation: u64, outcome: Outcome) {
         let posted_at = self.post_times.remove(&generation);
         self.post_times.retain(|g, _| *g > generation);
         match outcome {
@@ -326,11 +349,18 @@ impl AppState {
                         .unwrap_or(0);
                 }
                 self.selected_mode = self.selected_mode.min(n.saturating_sub(1));
-                self.solution = Some(Arc::new(*s));
+                let s = Arc::new(*s);
+                self.solution = Some(Arc::clone(&s));
+                self.note_correlation(&s);
             }
             Outcome::Invalid(e) => self.error = Some(format!("{e:#}")),
             Outcome::Failed(e) => self.error = Some(format!("the model cannot be solved: {e}")),
-            Outcome::Progress { .. } | Outcome::TaskDone(_) => {}
+            Outcome::Progress {
+                fraction,
+                message,
+                detail,
+            } => self.diagnose_progress(generation, fraction, message, detail),
+            Outcome::TaskDone(out) => self.diagnose_done(generation, out),
         }
     }
 
@@ -406,6 +436,9 @@ impl AppState {
     pub fn undo(&mut self) {
         if let Some(raw) = self.history.undo(&self.doc.raw) {
             self.doc.raw = raw;
+            if let Some(m) = &mut self.measurement {
+                m.follow_model(&self.doc.raw);
+            }
             self.post_solve();
         }
     }
@@ -447,6 +480,9 @@ impl AppState {
     /// saved or discarded by the caller). A file that fails to load leaves
     /// the current one open and says why.
     pub fn open(&mut self, path: &Path) -> bool {
+        if super::measurement::is_measured_file(path) {
+            return self.open_measured(path);
+        }
         match model::load(path) {
             Ok(loaded) => {
                 if self.doc.dirty() {
@@ -469,6 +505,7 @@ impl AppState {
                 if !warnings.is_empty() {
                     self.status += &format!("; {}", warnings.join("; "));
                 }
+                self.measurement_follows_new_model(&loaded.model);
                 self.post_solve();
                 true
             }
@@ -512,9 +549,42 @@ impl AppState {
         }
     }
 
-    /// The shown mode, if there is a solution.
+    /// The shown mode, if there is a solution: the mode list's pick, or,
+    /// when a measured mode is shown at its sensors, its paired model mode
+    /// (under the test's floor).
     pub fn shown_mode(&self) -> Option<&crate::solve::Mode> {
+        if let Some((set, i)) = self.paired_shown() {
+            return set.modes.get(i);
+        }
         self.solution.as_ref()?.modes.modes.get(self.selected_mode)
+    }
+
+    /// The mode set and index the view animates (see [`Self::shown_mode`]).
+    pub fn shown_mode_set(&self) -> Option<(Arc<crate::solve::ModeSet>, usize)> {
+        if let Some((set, i)) = self.paired_shown() {
+            return Some((Arc::clone(set), i));
+        }
+        let s = self.solution.as_ref()?;
+        Some((Arc::clone(&s.modes), self.selected_mode))
+    }
+
+    /// The tested mode set and 0-based index of the model mode paired with
+    /// the shown measured mode, when one is shown.
+    fn paired_shown(&self) -> Option<(&Arc<crate::solve::ModeSet>, usize)> {
+        let m = self.measurement.as_ref().filter(|m| m.show_measured)?;
+        let c = self
+            .solution
+            .as_ref()?
+            .correlation
+            .as_ref()?
+            .as_ref()
+            .ok()?;
+        let pair = c
+            .correlation
+            .pairs
+            .iter()
+            .find(|p| p.measured == m.selected)?;
+        Some((&c.tested, pair.model_mode.checked_sub(1)?))
     }
 
     /// Turns the camera to a preset and refits.

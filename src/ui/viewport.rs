@@ -204,10 +204,7 @@ pub fn view_ui(ui: &mut Ui, state: &mut AppState) {
         state.view.phase = (state.view.phase + dt.min(0.1) * state.view.speed_hz).rem_euclid(1.0);
         ui.ctx().request_repaint();
     }
-    let modes = state
-        .solution
-        .as_ref()
-        .map(|s| (Arc::clone(&s.modes), state.selected_mode));
+    let modes = state.shown_mode_set();
     let paint = ViewPaint {
         scene,
         camera: state.view.camera,
@@ -224,13 +221,60 @@ pub fn view_ui(ui: &mut Ui, state: &mut AppState) {
     };
     ui.painter()
         .add(egui_wgpu::Callback::new_paint_callback(rect, paint));
+    sensors_ui(ui, state, rect);
     overlay_ui(ui, state, rect);
+}
+
+/// The measured mode at its sensors over the paired model mode, when one is
+/// shown.
+fn sensors_ui(ui: &mut Ui, state: &AppState, rect: egui::Rect) {
+    let (Some(m), Some(s), Some(scene), Some(mode)) = (
+        state.measurement.as_ref().filter(|m| m.show_measured),
+        state.solution.as_ref(),
+        state.scene.as_ref(),
+        state.shown_mode(),
+    ) else {
+        return;
+    };
+    let Some(Ok(c)) = &s.correlation else { return };
+    let points =
+        super::sensor_overlay::sensor_points(&s.model, &c.measured, m.selected, &mode.shape);
+    let scale = scene.display_scale(&mode.shape, state.view.amplitude);
+    super::sensor_overlay::draw(
+        &ui.painter_at(rect),
+        rect,
+        scene,
+        &state.view.camera,
+        &points,
+        scale,
+        state.view.phase,
+    );
 }
 
 /// The caption in the view's corner: model, mode, frequency, floor.
 fn overlay_ui(ui: &mut Ui, state: &AppState, rect: egui::Rect) {
     let Some(s) = &state.solution else { return };
     let mut lines = vec![s.model.name.clone()];
+    if let Some((meas, c)) = state
+        .measurement
+        .as_ref()
+        .filter(|m| m.show_measured)
+        .zip(s.correlation.as_ref().and_then(|c| c.as_ref().ok()))
+    {
+        let i = meas.selected;
+        let f = c.measured.modes.get(i).map_or(0.0, |m| m.frequency_hz);
+        let pair = c.correlation.pairs.iter().find(|p| p.measured == i);
+        lines.push(match pair {
+            Some(p) => format!(
+                "test mode {} at {f:.3} Hz (arrows) over model mode {} ({:+.2} %, MAC {:.3})",
+                i + 1,
+                p.model_mode,
+                p.error_percent,
+                p.mac
+            ),
+            None => format!("test mode {} at {f:.3} Hz has no model partner", i + 1),
+        });
+    }
     if let Some(m) = state.shown_mode() {
         let rigid = if m.rigid_body {
             " (rigid-body mode)"

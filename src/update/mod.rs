@@ -57,8 +57,9 @@ pub enum UpdateError {
     Cancelled,
 }
 
-/// Where a diagnosis is: candidate `index` (1-based) of `of`, by name.
-#[derive(Debug, Clone, PartialEq, Eq)]
+/// Where a diagnosis is: candidate `index` (1-based) of `of`, by name,
+/// with the ranking of the candidates fitted so far.
+#[derive(Debug, Clone, PartialEq)]
 pub struct Progress {
     /// 1-based candidate being fitted; 0 while the nominal model is solved.
     pub index: usize,
@@ -68,6 +69,26 @@ pub struct Progress {
     pub name: String,
     /// Step of an iterated diagnosis (1-based).
     pub step: usize,
+    /// The best candidates fitted so far, best first (at most
+    /// [`LEADERS`]), scored as the final ranking scores them; empty before
+    /// the first fit. Provisional: the leaders are refined at the end.
+    pub leaders: Vec<Leader>,
+}
+
+/// How many provisional leaders a [`Progress`] carries.
+pub const LEADERS: usize = 6;
+
+/// A candidate fitted so far, as a progress display shows it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Leader {
+    /// Its label, e.g. `joint_compliance z @ mount_a`.
+    pub label: String,
+    /// How far its score is below that of `none` (positive: it beats the
+    /// noise; the score is `χ²/s² + p ln N − 2 ln π`, dimensionless).
+    pub ahead_of_none: f64,
+    /// The frequency gap after its fit, relative rms (None when no pair
+    /// counts).
+    pub freq_rel_rms: Option<f64>,
 }
 
 /// Options of a diagnosis.
@@ -147,6 +168,42 @@ fn validate(raw: &RawModel) -> Result<Model, UpdateError> {
         .map_err(UpdateError::Model)
 }
 
+/// The provisional ranking of the fits so far, with the priors every
+/// candidate of the step will have (so that a leader's score does not jump
+/// when later candidates are fitted).
+fn leaders(
+    cands: &[Candidate],
+    all_priors: &[f64],
+    fits: &[(Candidate, Fit)],
+    chi2_none: f64,
+    n_data: usize,
+    options: &DiagnoseOptions,
+) -> Vec<Leader> {
+    let inputs: Vec<(f64, usize, f64)> = fits
+        .iter()
+        .map(|(c, f)| {
+            let prior = cands
+                .iter()
+                .position(|x| x.label == c.label)
+                .map_or(f64::MIN_POSITIVE, |k| all_priors[k]);
+            (f.evaluation.chi2, c.params.len(), prior)
+        })
+        .collect();
+    let (_, none, scores) = rank::score(chi2_none, &inputs, n_data, options.prior_none);
+    let mut out: Vec<Leader> = fits
+        .iter()
+        .zip(&scores)
+        .map(|((c, f), s)| Leader {
+            label: c.label.clone(),
+            ahead_of_none: none.score - s.score,
+            freq_rel_rms: f.evaluation.correlation.gap.freq_rel_rms,
+        })
+        .collect();
+    out.sort_by(|a, b| b.ahead_of_none.total_cmp(&a.ahead_of_none));
+    out.truncate(LEADERS);
+    out
+}
+
 fn diagnose_step(
     raw: &RawModel,
     measured: &Measured,
@@ -168,6 +225,7 @@ fn diagnose_step(
         of: cands.len(),
         name: "nominal model".into(),
         step,
+        leaders: Vec::new(),
     });
     let nominal = sensitivity::evaluate(&problem, None, &[], false)?;
     let (_, nominal_modes) =
@@ -175,6 +233,11 @@ fn diagnose_step(
     let mut fits: Vec<(Candidate, Fit)> = Vec::new();
     let mut evaluations = 1;
     let mut skipped = Vec::new();
+    let all_priors = rank::priors(
+        &cands.iter().map(|c| c.kind).collect::<Vec<_>>(),
+        options.prior_none,
+    );
+    let n_data = problem.data_count();
     for (i, c) in cands.iter().enumerate() {
         if cancel() {
             return Err(UpdateError::Cancelled);
@@ -184,6 +247,7 @@ fn diagnose_step(
             of: cands.len(),
             name: c.label.clone(),
             step,
+            leaders: leaders(&cands, &all_priors, &fits, nominal.chi2, n_data, options),
         });
         match fit::fit(&problem, c, &options.fit, cancel) {
             Ok(f) => {
@@ -196,7 +260,6 @@ fn diagnose_step(
     }
     let kinds: Vec<EffectKind> = fits.iter().map(|(c, _)| c.kind).collect();
     let priors = rank::priors(&kinds, options.prior_none);
-    let n_data = problem.data_count();
     let scored = |fits: &[(Candidate, Fit)]| {
         let scored_in: Vec<(f64, usize, f64)> = fits
             .iter()
@@ -221,10 +284,11 @@ fn diagnose_step(
         }
         let c = fits[i].0.clone();
         progress(Progress {
-            index: i + 1,
+            index: cands.len(),
             of: cands.len(),
             name: format!("{} (refining)", c.label),
             step,
+            leaders: leaders(&cands, &all_priors, &fits, nominal.chi2, n_data, options),
         });
         match fit::fit(&problem, &c, &fine, cancel) {
             Ok(f) => {

@@ -26,6 +26,7 @@ use std::sync::{Arc, Condvar, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
+use crate::correlate::{self, Correlation, Measured, RawMeasured};
 use crate::model::{validate, Model, ModelError, RawModel};
 use crate::solve::{solve, static_solution, ModeSet, SolveError, StaticSolution};
 
@@ -71,6 +72,23 @@ pub struct SolveRequest {
     pub file: String,
     /// Also compute the static solution under gravity.
     pub with_static: bool,
+    /// Measured modal data to correlate the solved model with, if loaded:
+    /// the data as written (checked against each solved model, since an
+    /// edit may change what the sensors sit on) and its file name.
+    pub measured: Option<(Arc<RawMeasured>, String)>,
+}
+
+/// The model compared with measured data (spec §3), under the test's floor.
+#[derive(Debug, Clone)]
+pub struct Correlated {
+    /// The measured data checked against the solved model.
+    pub measured: Arc<Measured>,
+    /// MAC matrix, pairing and gap.
+    pub correlation: Correlation,
+    /// The model's modes under the test's floor condition (the same as
+    /// [`Solved::modes`] when the test kept the model's floor); pair model
+    /// indices point into this set.
+    pub tested: Arc<ModeSet>,
 }
 
 /// A checked and solved model.
@@ -87,6 +105,10 @@ pub struct Solved {
     /// The static solution under gravity, when asked for (an error for a
     /// model that can move freely, e.g. with the floor `free`).
     pub statics: Option<Result<StaticSolution, String>>,
+    /// The comparison with measured data, when the request carried some
+    /// (an error message when the data do not fit the model or the model
+    /// cannot be solved under the test's floor).
+    pub correlation: Option<Result<Correlated, String>>,
     /// Time from the start of validation to the end of the last stage.
     pub elapsed: Duration,
 }
@@ -106,6 +128,9 @@ pub enum Outcome {
         fraction: f64,
         /// What it is doing now.
         message: String,
+        /// Anything more the task reports (downcast by the poster), e.g.
+        /// the provisional ranking of a diagnosis.
+        detail: Option<Box<dyn Any + Send>>,
     },
     /// A task finished.
     TaskDone(TaskOutput),
@@ -138,6 +163,21 @@ impl TaskContext {
     /// Reports progress (fraction 0..1 and what is being done); dropped when
     /// the task is cancelled.
     pub fn progress(&self, fraction: f64, message: impl Into<String>) {
+        self.send_progress(fraction, message.into(), None);
+    }
+
+    /// Reports progress with a detail the poster downcasts (e.g. the
+    /// provisional ranking of a diagnosis).
+    pub fn progress_with(
+        &self,
+        fraction: f64,
+        message: impl Into<String>,
+        detail: Box<dyn Any + Send>,
+    ) {
+        self.send_progress(fraction, message.into(), Some(detail));
+    }
+
+    fn send_progress(&self, fraction: f64, message: String, detail: Option<Box<dyn Any + Send>>) {
         if self.is_cancelled() {
             return;
         }
@@ -145,7 +185,8 @@ impl TaskContext {
             generation: self.generation,
             outcome: Outcome::Progress {
                 fraction,
-                message: message.into(),
+                message,
+                detail,
             },
         };
         if self.tx.send(reply).is_ok() {
@@ -336,12 +377,44 @@ pub fn run_solve(req: &SolveRequest, is_stale: &dyn Fn() -> bool) -> Option<Outc
     let statics = req
         .with_static
         .then(|| static_solution(&model).map_err(|e| e.to_string()));
+    let modes = Arc::new(modes);
+    let correlation = req
+        .measured
+        .as_ref()
+        .map(|(raw, file)| correlate_with(&model, &modes, raw, file));
     Some(Outcome::Solved(Box::new(Solved {
         raw: Arc::clone(&req.raw),
         model: Arc::new(model),
         warnings,
-        modes: Arc::new(modes),
+        modes,
         statics,
+        correlation,
         elapsed: t0.elapsed(),
     })))
+}
+
+/// Checks measured data against a solved model and correlates them,
+/// solving again only when the test's floor differs from the model's.
+pub fn correlate_with(
+    model: &Model,
+    modes: &Arc<ModeSet>,
+    raw: &RawMeasured,
+    file: &str,
+) -> Result<Correlated, String> {
+    let measured = correlate::measured::check(raw, model, file).map_err(|e| format!("{e:#}"))?;
+    let tested_floor = measured.floor.resolve(&model.floor);
+    let (correlation, tested) = if tested_floor == model.floor {
+        (
+            correlate::correlate_modes(model, modes, &measured),
+            Arc::clone(modes),
+        )
+    } else {
+        let (c, m) = correlate::correlate(model, &measured).map_err(|e| format!("{e:#}"))?;
+        (c, Arc::new(m))
+    };
+    Ok(Correlated {
+        measured: Arc::new(measured),
+        correlation,
+        tested,
+    })
 }

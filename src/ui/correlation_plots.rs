@@ -187,6 +187,18 @@ pub fn frequency_ladder_ui(ui: &mut Ui, c: &Correlation, selected: usize) {
         font.clone(),
         Color32::from_gray(60),
     );
+    // Labels closer than a line apart are left out (the ticks stay).
+    let mut last_label = f32::INFINITY;
+    let mut order: Vec<usize> = (0..c.measured_hz.len()).collect();
+    order.sort_by(|a, b| c.measured_hz[*a].total_cmp(&c.measured_hz[*b]));
+    let mut show_left = vec![false; c.measured_hz.len()];
+    for &i in &order {
+        let y = y_of(c.measured_hz[i]);
+        if (last_label - y).abs() >= 10.0 || i == selected {
+            show_left[i] = true;
+            last_label = y;
+        }
+    }
     for (i, f) in c.measured_hz.iter().enumerate() {
         let y = y_of(*f);
         let color = if i == selected {
@@ -198,13 +210,26 @@ pub fn frequency_ladder_ui(ui: &mut Ui, c: &Correlation, selected: usize) {
             [pos2(xl - 8.0, y), pos2(xl + 8.0, y)],
             Stroke::new(2.0, color),
         );
-        painter.text(
-            pos2(xl - 11.0, y),
-            Align2::RIGHT_CENTER,
-            format!("{f:.2}"),
-            font.clone(),
-            color,
-        );
+        if show_left[i] {
+            painter.text(
+                pos2(xl - 11.0, y),
+                Align2::RIGHT_CENTER,
+                format!("{f:.2}"),
+                font.clone(),
+                color,
+            );
+        }
+    }
+    let mut by_model: Vec<&&crate::correlate::Pair> = counted.iter().collect();
+    by_model.sort_by(|a, b| a.model_hz.total_cmp(&b.model_hz));
+    let mut last_label = f32::INFINITY;
+    let mut show_right: Vec<usize> = Vec::new();
+    for p in &by_model {
+        let y = y_of(p.model_hz);
+        if (last_label - y).abs() >= 10.0 || p.measured == selected {
+            show_right.push(p.measured);
+            last_label = y;
+        }
     }
     for p in &counted {
         let (ym, ya) = (y_of(p.measured_hz), y_of(p.model_hz));
@@ -221,13 +246,15 @@ pub fn frequency_ladder_ui(ui: &mut Ui, c: &Correlation, selected: usize) {
             [pos2(xr - 8.0, ya), pos2(xr + 8.0, ya)],
             Stroke::new(2.0, Color32::from_gray(40)),
         );
-        painter.text(
-            pos2(xr + 11.0, ya),
-            Align2::LEFT_CENTER,
-            format!("{:.2} ({:+.1} %)", p.model_hz, p.error_percent),
-            font.clone(),
-            color,
-        );
+        if show_right.contains(&p.measured) {
+            painter.text(
+                pos2(xr + 11.0, ya),
+                Align2::LEFT_CENTER,
+                format!("{:.2} ({:+.1} %)", p.model_hz, p.error_percent),
+                font.clone(),
+                color,
+            );
+        }
     }
 }
 
@@ -235,6 +262,7 @@ pub fn frequency_ladder_ui(ui: &mut Ui, c: &Correlation, selected: usize) {
 /// with the mean MAC written on each, and the current model as the last
 /// bar when it differs from the last step.
 pub fn gap_steps_ui(ui: &mut Ui, steps: &[GapStep], now: Option<(&str, crate::correlate::Gap)>) {
+    // (label, gap, is the unrecorded current state)
     let mut bars: Vec<(String, crate::correlate::Gap, bool)> = steps
         .iter()
         .map(|s| (s.label.clone(), s.gap, false))
@@ -259,9 +287,9 @@ pub fn gap_steps_ui(ui: &mut Ui, steps: &[GapStep], now: Option<(&str, crate::co
     let painter = ui.painter_at(rect);
     painter.rect_filled(rect, 2.0, Color32::from_gray(250));
     let font = FontId::proportional(10.0);
-    let label_w = 0.42 * width;
-    let bar_w = width - label_w - 70.0;
-    for (i, (label, gap, predicted)) in bars.iter().enumerate() {
+    let label_w = 0.45 * width;
+    let bar_w = (width - label_w - 125.0).max(20.0);
+    for (i, (label, gap, is_now)) in bars.iter().enumerate() {
         let y = rect.top() + 4.0 + i as f32 * row_h;
         painter.text(
             pos2(rect.left() + 4.0, y + 0.5 * row_h),
@@ -285,7 +313,7 @@ pub fn gap_steps_ui(ui: &mut Ui, steps: &[GapStep], now: Option<(&str, crate::co
             pos2(rect.left() + label_w, y + 3.0),
             vec2(w.max(1.0), row_h - 6.0),
         );
-        let color = if *predicted {
+        let color = if *is_now {
             Color32::from_rgb(160, 190, 220)
         } else {
             Color32::from_rgb(31, 119, 180)

@@ -245,9 +245,12 @@ impl AppState {
         m.running = None;
         match result {
             Ok(r) => {
+                let named = match &r.effect.location {
+                    Some(at) => format!("{} at {at}", r.effect.kind.name()),
+                    None => r.effect.kind.name().to_string(),
+                };
                 self.status = format!(
-                    "diagnosis: {} ({:.1} s, {} candidates)",
-                    r.effect.why.lines().next().unwrap_or("").replace('→', "->"),
+                    "diagnosis: {named} ({:.1} s, {} candidates)",
                     r.seconds,
                     r.candidates.len()
                 );

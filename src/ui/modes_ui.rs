@@ -46,6 +46,13 @@ pub fn mode_list_ui(ui: &mut Ui, state: &mut AppState) {
             .strong(),
         );
     }
+    // The row of the mode in the view: the pick, or the model mode paired
+    // with the shown measured mode when it belongs to this list (same floor).
+    let highlighted = match state.shown_mode_set() {
+        Some((set, i)) if std::sync::Arc::ptr_eq(&set, &solution.modes) => Some(i),
+        Some(_) => None,
+        None => Some(state.selected_mode),
+    };
     egui::ScrollArea::vertical()
         .id_salt("modes")
         .max_height(190.0)
@@ -55,11 +62,11 @@ pub fn mode_list_ui(ui: &mut Ui, state: &mut AppState) {
                 if mode.rigid_body {
                     text = text.color(Color32::GRAY);
                 }
-                if ui
-                    .selectable_label(state.selected_mode == i, text)
-                    .clicked()
-                {
+                if ui.selectable_label(highlighted == Some(i), text).clicked() {
                     state.selected_mode = i;
+                    if let Some(m) = &mut state.measurement {
+                        m.show_measured = false;
+                    }
                 }
             }
         });

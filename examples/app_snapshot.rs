@@ -1,7 +1,8 @@
 //! Renders the whole app offscreen (egui_kittest on wgpu, lavapipe on a
 //! machine without a GPU) at each step of the test workflow, for docs and
 //! design reviews: the example monochromator with its example shaker test
-//! open, after Diagnose, and after Apply. Writes `target/app-*.png`.
+//! open, after Diagnose, and after Apply. Writes `target/app-*.png`, and the
+//! view's own PNG export of the test mode over its paired model mode.
 //!
 //! `cargo run --features ui-tests --example app_snapshot`
 
@@ -58,6 +59,13 @@ fn main() -> anyhow::Result<()> {
     h.get(by().label("Apply").role(Role::Button)).scroll_to_me();
     h.run();
     save(&mut h, "diagnosed")?;
+    // The view's own export (F12) of the test mode over its model mode.
+    h.state_mut().state.export.folder = "target".into();
+    h.key_press(egui::Key::F12);
+    h.run();
+    h.state_mut()
+        .finish_exports(std::time::Duration::from_secs(120));
+    println!("{}", h.state().state.status);
     h.get(by().label("Apply").role(Role::Button))
         .click_accesskit();
     h.run();

@@ -383,3 +383,42 @@ fn diagnose_on_the_solver_thread_reports_progress_and_cancels() {
     assert_eq!(r.effect.kind.name(), "missing_mass");
     assert_eq!(r.effect.location.as_deref(), Some("crystal2_chamber"));
 }
+
+#[test]
+fn a_screenshot_of_a_test_mode_shows_its_sensor_arrows() {
+    let mut h = harness();
+    assert!(h.state_mut().state.open_measured(&dmm_test()));
+    h.run();
+    let dir = tempfile::tempdir().unwrap();
+    let count_orange = |h: &mut Harness<'static, App>, show: bool| {
+        {
+            let s = &mut h.state_mut().state;
+            s.measurement.as_mut().unwrap().show_measured = show;
+            s.export.folder = dir.path().display().to_string();
+            s.export.width = 480;
+            s.export.height = 320;
+            s.view.phase = 0.0;
+        }
+        h.key_press(egui::Key::F12);
+        h.run();
+        h.state_mut().finish_exports(Duration::from_secs(120));
+        let newest = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .max_by_key(|p| std::fs::metadata(p).unwrap().modified().unwrap())
+            .unwrap();
+        let img = image::open(&newest).unwrap().to_rgba8();
+        let orange = img
+            .pixels()
+            .filter(|p| p.0[0] > 200 && (80..140).contains(&p.0[1]) && p.0[2] < 40)
+            .count();
+        std::fs::remove_file(&newest).unwrap();
+        orange
+    };
+    let with = count_orange(&mut h, true);
+    let without = count_orange(&mut h, false);
+    assert!(
+        with > 40 + without,
+        "{with} orange pixels with the test, {without} without"
+    );
+}

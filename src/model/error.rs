@@ -77,3 +77,44 @@ impl ModelError {
         }
     }
 }
+
+/// Where and why a JSON text did not parse into the expected shape: the
+/// JSON path reached (with a trailing `": "`, empty at the top), serde's
+/// description without its position, and the 1-based line and column.
+/// Each area's error enum turns it into its own `Syntax` variant.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct JsonSyntax {
+    /// JSON path reached, e.g. `bodies[2].mass: `.
+    pub path: String,
+    /// What serde found wrong.
+    pub message: String,
+    /// 1-based line.
+    pub line: usize,
+    /// 1-based column.
+    pub column: usize,
+}
+
+/// Parses JSON text into `T`, reporting a failure with the JSON path it
+/// reached (serde_path_to_error) as well as its line and column.
+pub fn parse_json_at_path<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, JsonSyntax> {
+    let de = &mut serde_json::Deserializer::from_str(text);
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        JsonSyntax {
+            path: if path == "." || path.is_empty() {
+                String::new()
+            } else {
+                format!("{path}: ")
+            },
+            message: inner
+                .to_string()
+                .split(" at line ")
+                .next()
+                .unwrap_or_default()
+                .to_string(),
+            line: inner.line(),
+            column: inner.column(),
+        }
+    })
+}

@@ -44,26 +44,12 @@ pub fn parse(text: &str, file: &str) -> Result<Loaded, ModelError> {
 /// Parses model text into the file as written, without the format's
 /// checks (JSON syntax and field types only).
 pub fn parse_raw(text: &str, file: &str) -> Result<RawModel, ModelError> {
-    let de = &mut serde_json::Deserializer::from_str(text);
-    serde_path_to_error::deserialize(de).map_err(|e| {
-        let path = e.path().to_string();
-        let inner = e.into_inner();
-        ModelError::Syntax {
-            file: file.to_string(),
-            path: if path == "." || path.is_empty() {
-                String::new()
-            } else {
-                format!("{path}: ")
-            },
-            message: inner
-                .to_string()
-                .split(" at line ")
-                .next()
-                .unwrap_or_default()
-                .to_string(),
-            line: inner.line(),
-            column: inner.column(),
-        }
+    super::error::parse_json_at_path(text).map_err(|s| ModelError::Syntax {
+        file: file.to_string(),
+        path: s.path,
+        message: s.message,
+        line: s.line,
+        column: s.column,
     })
 }
 

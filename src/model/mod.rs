@@ -10,7 +10,7 @@ pub mod synthetic;
 mod types;
 mod validate;
 
-pub use error::{ModelError, Problem};
+pub use error::{parse_json_at_path, JsonSyntax, ModelError, Problem};
 pub use io::{load, parse, parse_floor_override, parse_raw, save, to_json, write_atomic, Loaded};
 pub use raw::{RawBody, RawConnection, RawFloor, RawModel, RawSurface, MODEL_FORMAT};
 pub use stiffness::{EffectiveStiffness, RigidKind, StiffnessForm};

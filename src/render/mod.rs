@@ -17,6 +17,7 @@ pub mod colors;
 pub mod context;
 pub mod font;
 mod geometry;
+pub mod marks;
 pub mod offscreen;
 pub mod renderer;
 pub mod scene;

@@ -156,27 +156,14 @@ pub fn load(path: &Path) -> Result<NodeMap, TestGeomError> {
 
 /// Parses and checks node-map text; `file` names it in messages.
 pub fn parse(text: &str, file: &str) -> Result<NodeMap, TestGeomError> {
-    let de = &mut serde_json::Deserializer::from_str(text);
-    let doc: Map<String, Value> = serde_path_to_error::deserialize(de).map_err(|e| {
-        let path = e.path().to_string();
-        let inner = e.into_inner();
-        TestGeomError::Syntax {
+    let doc: Map<String, Value> =
+        crate::model::parse_json_at_path(text).map_err(|s| TestGeomError::Syntax {
             file: file.to_string(),
-            path: if path == "." || path.is_empty() {
-                String::new()
-            } else {
-                format!("{path}: ")
-            },
-            message: inner
-                .to_string()
-                .split(" at line ")
-                .next()
-                .unwrap_or_default()
-                .to_string(),
-            line: inner.line(),
-            column: inner.column(),
-        }
-    })?;
+            path: s.path,
+            message: s.message,
+            line: s.line,
+            column: s.column,
+        })?;
     let mut problems = Vec::new();
     let mut push = |path: &str, message: String| {
         problems.push(Problem {

@@ -200,14 +200,19 @@ impl App {
             phase: s.view.phase,
             colors,
             layers: s.view.layers,
-            caption: s.export.caption.then(|| match &mode {
-                Some(m) => {
-                    screenshot::caption_lines(&solution.model.name, &solution.modes.floor, m)
-                }
-                None => vec![solution.model.name.clone()],
+            caption: s.export.caption.then(|| {
+                let mut lines = match &mode {
+                    Some(m) => {
+                        screenshot::caption_lines(&solution.model.name, &solution.modes.floor, m)
+                    }
+                    None => vec![solution.model.name.clone()],
+                };
+                lines.extend(s.shown_test_words());
+                lines
             }),
             frames: s.export.gif_frames,
             path: screenshot::export_path(&folder, &solution.model.name, index, ext),
+            sensors: s.shown_sensor_points(),
         };
         self.state.status = format!("rendering {}…", job.path.display());
         let ctx = ctx.clone();

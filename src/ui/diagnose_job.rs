@@ -318,6 +318,48 @@ impl AppState {
         }
     }
 
+    /// The measured mode shown at its sensors, in words for captions:
+    /// `test mode 4 at 40.466 Hz (orange arrows) over model mode 11 (blue
+    /// rings): +10.37 %, MAC 0.962`.
+    pub fn shown_test_words(&self) -> Option<String> {
+        let m = self.measurement.as_ref().filter(|m| m.show_measured)?;
+        let c = self
+            .solution
+            .as_ref()?
+            .correlation
+            .as_ref()?
+            .as_ref()
+            .ok()?;
+        let i = m.selected;
+        let f = c.measured.modes.get(i)?.frequency_hz;
+        Some(match c.correlation.pairs.iter().find(|p| p.measured == i) {
+            Some(p) => format!(
+                "test mode {} at {f:.3} Hz (orange arrows) over model mode {} (blue rings): {:+.2} %, MAC {:.3}",
+                i + 1,
+                p.model_mode,
+                p.error_percent,
+                p.mac
+            ),
+            None => format!("test mode {} at {f:.3} Hz has no model partner", i + 1),
+        })
+    }
+
+    /// The sensor points of the measured mode shown over its paired model
+    /// mode (empty when none is shown).
+    pub fn shown_sensor_points(&self) -> Vec<super::sensor_overlay::SensorPoint> {
+        let (Some(m), Some(s), Some(mode)) = (
+            self.measurement.as_ref().filter(|m| m.show_measured),
+            self.solution.as_ref(),
+            self.shown_mode(),
+        ) else {
+            return Vec::new();
+        };
+        let Some(Ok(c)) = &s.correlation else {
+            return Vec::new();
+        };
+        super::sensor_overlay::sensor_points(&s.model, &c.measured, m.selected, &mode.shape)
+    }
+
     /// Writes the node map of a UFF measurement (atomic).
     pub fn save_node_map(&mut self, path: &Path) -> bool {
         let Some(map) = self.measurement.as_ref().and_then(|m| m.node_map()) else {

@@ -12,10 +12,14 @@ use std::sync::mpsc::{self, Receiver};
 use image::RgbaImage;
 
 use crate::render::annotate;
+use crate::render::marks;
 use crate::render::offscreen::Colors;
 use crate::render::renderer::gizmo_label_positions;
+use crate::render::renderer::project_point;
 use crate::render::{Camera, Layers, OffscreenOptions, OffscreenRenderer, Role, Scene};
 use crate::solve::Mode;
+
+use super::sensor_overlay::{displaced, SensorPoint};
 
 /// PNG or GIF.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -53,6 +57,8 @@ pub struct ExportJob {
     pub frames: u32,
     /// Where the file goes.
     pub path: PathBuf,
+    /// A measured mode to draw at its sensors over the shape (empty: none).
+    pub sensors: Vec<SensorPoint>,
 }
 
 /// The caption of a picture of `mode`: the same words as `modescope render`.
@@ -121,6 +127,7 @@ pub fn render_picture(
         ..Default::default()
     };
     let mut img = renderer.render(&job.scene, job.shape.as_deref(), &options)?;
+    draw_sensors(&mut img, job, phase, scale as f32);
     if job.layers.gizmo {
         annotate::draw_gizmo_labels(
             &mut img,
@@ -142,6 +149,36 @@ pub fn render_picture(
         Some(lines) => annotate::add_caption(&img, lines, scale),
         None => img,
     })
+}
+
+/// The measured motion at the sensors, as the view draws it: an orange
+/// arrow from each point at rest to where the test moves it, a blue ring
+/// where the model moves it.
+fn draw_sensors(img: &mut RgbaImage, job: &ExportJob, phase: f64, px_per_point: f32) {
+    let Some(shape) = job.shape.as_deref().filter(|_| !job.sensors.is_empty()) else {
+        return;
+    };
+    let scale = job.scene.display_scale(shape, job.amplitude);
+    let size = [job.size[0] as f32, job.size[1] as f32];
+    let at = |p: nalgebra::Vector3<f64>| {
+        project_point(
+            &job.scene,
+            &job.camera,
+            size,
+            glam::Vec3::new(p.x as f32, p.y as f32, p.z as f32),
+        )
+    };
+    let k = px_per_point;
+    for p in &job.sensors {
+        let (meas, model) = displaced(p, scale, phase);
+        let (Some(r), Some(m), Some(a)) = (at(p.rest), at(meas), at(model)) else {
+            continue;
+        };
+        marks::disc(img, r, 2.0 * k, [90, 90, 90, 255]);
+        marks::ring(img, a, 5.0 * k, 1.5 * k, [20, 90, 200, 255]);
+        marks::arrow(img, r, m, 2.0 * k, 7.0 * k, [235, 110, 0, 255]);
+        marks::disc(img, m, 3.0 * k, [235, 110, 0, 255]);
+    }
 }
 
 /// Runs an export to the end on this thread; returns what was written.

@@ -228,17 +228,13 @@ pub fn view_ui(ui: &mut Ui, state: &mut AppState) {
 /// The measured mode at its sensors over the paired model mode, when one is
 /// shown.
 fn sensors_ui(ui: &mut Ui, state: &AppState, rect: egui::Rect) {
-    let (Some(m), Some(s), Some(scene), Some(mode)) = (
-        state.measurement.as_ref().filter(|m| m.show_measured),
-        state.solution.as_ref(),
-        state.scene.as_ref(),
-        state.shown_mode(),
-    ) else {
+    let (Some(scene), Some(mode)) = (state.scene.as_ref(), state.shown_mode()) else {
         return;
     };
-    let Some(Ok(c)) = &s.correlation else { return };
-    let points =
-        super::sensor_overlay::sensor_points(&s.model, &c.measured, m.selected, &mode.shape);
+    let points = state.shown_sensor_points();
+    if points.is_empty() {
+        return;
+    }
     let scale = scene.display_scale(&mode.shape, state.view.amplitude);
     super::sensor_overlay::draw(
         &ui.painter_at(rect),
@@ -255,26 +251,7 @@ fn sensors_ui(ui: &mut Ui, state: &AppState, rect: egui::Rect) {
 fn overlay_ui(ui: &mut Ui, state: &AppState, rect: egui::Rect) {
     let Some(s) = &state.solution else { return };
     let mut lines = vec![s.model.name.clone()];
-    if let Some((meas, c)) = state
-        .measurement
-        .as_ref()
-        .filter(|m| m.show_measured)
-        .zip(s.correlation.as_ref().and_then(|c| c.as_ref().ok()))
-    {
-        let i = meas.selected;
-        let f = c.measured.modes.get(i).map_or(0.0, |m| m.frequency_hz);
-        let pair = c.correlation.pairs.iter().find(|p| p.measured == i);
-        lines.push(match pair {
-            Some(p) => format!(
-                "test mode {} at {f:.3} Hz (arrows) over model mode {} ({:+.2} %, MAC {:.3})",
-                i + 1,
-                p.model_mode,
-                p.error_percent,
-                p.mac
-            ),
-            None => format!("test mode {} at {f:.3} Hz has no model partner", i + 1),
-        });
-    }
+    lines.extend(state.shown_test_words());
     if let Some(m) = state.shown_mode() {
         let rigid = if m.rigid_body {
             " (rigid-body mode)"

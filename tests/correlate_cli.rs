@@ -170,20 +170,22 @@ fn cancellation_and_progress_reach_the_caller() {
     let nominal = model::validate(&case.nominal, "n").unwrap().0;
     let meas = correlate::measured::check(&case.measured, &nominal, "m").unwrap();
     let mut seen = Vec::new();
-    let calls = std::cell::Cell::new(0usize);
-    let cancel = || {
-        calls.set(calls.get() + 1);
-        calls.get() > 50
-    };
+    // Cancel once the first candidate has been fitted.
+    let fired = std::cell::Cell::new(false);
     let r = update::diagnose(
         &case.nominal,
         &meas,
         &Default::default(),
-        &mut |p| seen.push(p),
-        &cancel,
+        &mut |p| {
+            fired.set(fired.get() || p.index >= 1);
+            seen.push(p)
+        },
+        &|| fired.get(),
     );
     assert!(matches!(r, Err(update::UpdateError::Cancelled)));
     assert!(seen
         .iter()
         .any(|p| p.index >= 1 && p.of > 1 && !p.name.is_empty()));
+    let last = seen.last().unwrap();
+    assert!(last.index < last.of, "stopped before the end: {last:?}");
 }

@@ -54,9 +54,14 @@ fn spawn_counting() -> (Worker, Arc<AtomicUsize>) {
 #[test]
 fn stale_requests_are_dropped_and_results_arrive_in_order() {
     let (worker, wakes) = spawn_counting();
+    // Built first, so that posting is a tight loop much faster than a solve
+    // even on a loaded machine.
+    let requests: Vec<Request> = (0..100)
+        .map(|i| solve_request(chain(40, 1e6 * (1.0 + i as f64 / 100.0))))
+        .collect();
     let mut last = 0;
-    for i in 0..100 {
-        last = worker.post(solve_request(chain(40, 1e6 * (1.0 + i as f64 / 100.0))));
+    for r in requests {
+        last = worker.post(r);
     }
     let mut seen = Vec::new();
     let mut last_solved = None;

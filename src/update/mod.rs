@@ -13,6 +13,7 @@
 pub mod apply;
 pub mod candidates;
 pub mod fit;
+pub mod parallel;
 pub mod rank;
 pub mod report;
 pub mod sensitivity;
@@ -124,9 +125,11 @@ impl Default for DiagnoseOptions {
 
 /// One diagnosis: the effect that best explains how `measured` departs
 /// from the model `raw` (kind `none` when nothing beats the noise), with
-/// the updated model in the report. `progress` is called before each
-/// candidate; `cancel` is polled between model evaluations and makes the
-/// call return [`UpdateError::Cancelled`].
+/// the updated model in the report. The candidates are fitted on every core
+/// ([`parallel`]); `progress` is called on the calling thread as each fit
+/// ends, `cancel` is polled there every few milliseconds and makes the call
+/// return [`UpdateError::Cancelled`] (the fits stop at their next model
+/// evaluation).
 pub fn diagnose(
     raw: &RawModel,
     measured: &Measured,
@@ -238,18 +241,35 @@ fn diagnose_step(
         options.prior_none,
     );
     let n_data = problem.data_count();
-    for (i, c) in cands.iter().enumerate() {
-        if cancel() {
-            return Err(UpdateError::Cancelled);
-        }
-        progress(Progress {
-            index: i + 1,
-            of: cands.len(),
-            name: c.label.clone(),
-            step,
-            leaders: leaders(&cands, &all_priors, &fits, nominal.chi2, n_data, options),
-        });
-        match fit::fit(&problem, c, &options.fit, cancel) {
+    if cancel() {
+        return Err(UpdateError::Cancelled);
+    }
+    // Fitted on every core; progress and the provisional ranking follow the
+    // fits as they end, the results are kept in candidate order.
+    let mut so_far: Vec<(Candidate, Fit)> = Vec::new();
+    let mut finished = 0;
+    let refs: Vec<&Candidate> = cands.iter().collect();
+    let results = parallel::fit_each(
+        &problem,
+        &refs,
+        &options.fit,
+        &mut |i, r| {
+            finished += 1;
+            if let Ok(f) = r {
+                so_far.push((cands[i].clone(), f.clone()));
+            }
+            progress(Progress {
+                index: finished,
+                of: cands.len(),
+                name: cands[i].label.clone(),
+                step,
+                leaders: leaders(&cands, &all_priors, &so_far, nominal.chi2, n_data, options),
+            });
+        },
+        cancel,
+    )?;
+    for (c, r) in cands.iter().zip(results) {
+        match r {
             Ok(f) => {
                 evaluations += f.evaluations;
                 fits.push((c.clone(), f));
@@ -278,19 +298,32 @@ fn diagnose_step(
         starts: 3,
         ..options.fit
     };
-    for &i in order.iter().take(POLISHED) {
-        if cancel() {
-            return Err(UpdateError::Cancelled);
-        }
-        let c = fits[i].0.clone();
-        progress(Progress {
-            index: cands.len(),
-            of: cands.len(),
-            name: format!("{} (refining)", c.label),
-            step,
-            leaders: leaders(&cands, &all_priors, &fits, nominal.chi2, n_data, options),
-        });
-        match fit::fit(&problem, &c, &fine, cancel) {
+    let leaders_now = leaders(&cands, &all_priors, &fits, nominal.chi2, n_data, options);
+    let polish: Vec<usize> = order.iter().take(POLISHED).copied().collect();
+    let polish_cands: Vec<&Candidate> = polish.iter().map(|&i| &fits[i].0).collect();
+    let mut refined = 0;
+    let refits = parallel::fit_each(
+        &problem,
+        &polish_cands,
+        &fine,
+        &mut |k, _| {
+            refined += 1;
+            progress(Progress {
+                index: cands.len(),
+                of: cands.len(),
+                name: format!(
+                    "refining the leaders ({refined} of {}): {}",
+                    polish_cands.len(),
+                    polish_cands[k].label
+                ),
+                step,
+                leaders: leaders_now.clone(),
+            });
+        },
+        cancel,
+    )?;
+    for (&i, r) in polish.iter().zip(refits) {
+        match r {
             Ok(f) => {
                 evaluations += f.evaluations;
                 if f.evaluation.chi2 < fits[i].1.evaluation.chi2 {

@@ -124,3 +124,41 @@ fn tune_report() {
         eprintln!("{l}");
     }
 }
+
+#[test]
+#[ignore = "a wider sweep on fresh seeds: MODESCOPE_SWEEP_STARTS=9001,9101,... cargo test --test diagnose_hidden wide_sweep -- --ignored --nocapture"]
+fn wide_sweep() {
+    let starts: Vec<u64> = std::env::var("MODESCOPE_SWEEP_STARTS")
+        .unwrap_or_else(|_| "9001,9103,9209".into())
+        .split(',')
+        .filter_map(|s| s.trim().parse().ok())
+        .collect();
+    let results = sweep(&starts);
+    for (_, _, l) in &results {
+        eprintln!("{l}");
+    }
+    let right = results.iter().filter(|r| r.0).count();
+    let closed = results.iter().filter(|r| r.1).count();
+    eprintln!(
+        "named right {right} of {n}, gap closed {closed} of {n}",
+        n = results.len()
+    );
+}
+
+#[test]
+fn a_mirror_image_location_is_named_as_equivalent() {
+    // In this assembly two isolators sit symmetrically: a compliance in the
+    // true one or in its mirror image gives the same modes at the sensors.
+    let case = case_from(9623, Hidden::Joint);
+    let r = run(&case);
+    assert_eq!(r.effect.kind.name(), "joint_compliance");
+    let mut named: Vec<String> = r.effect.equivalent.clone();
+    named.extend(r.effect.location.clone());
+    assert!(
+        case.locations.iter().any(|l| named.contains(l)),
+        "{:?} among {named:?}",
+        case.locations
+    );
+    assert!(named.len() >= 2, "the tie is reported: {named:?}");
+    assert!(r.effect.why.contains("cannot tell"), "{}", r.effect.why);
+}

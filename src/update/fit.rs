@@ -97,8 +97,15 @@ pub fn fit(
         });
     }
     scanned.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let cell: Vec<f64> = cand
+        .params
+        .iter()
+        .map(|ps| (ps.bounds.1 - ps.bounds.0) / pts as f64)
+        .collect();
     let mut best: Option<(Vec<f64>, Evaluation)> = None;
-    for (_, start) in scanned.into_iter().take(settings.starts.max(1)) {
+    for (chi2, start) in scanned.into_iter().take(settings.starts.max(1)) {
+        let (start, n) = refine(problem, cand, start, chi2, &cell, cancel)?;
+        evaluations += n;
         let (theta, e, n) = descend(problem, cand, start, settings, cancel)?;
         evaluations += n;
         if best.as_ref().is_none_or(|(_, b)| e.chi2 < b.chi2) {
@@ -138,6 +145,58 @@ pub fn fit(
         evaluation: current,
         evaluations,
     })
+}
+
+/// Levels of the local grid search between the scan and the descent.
+const REFINE_LEVELS: usize = 3;
+
+/// A local grid search about a scan point: 5 points a side spanning one
+/// scan cell, moved to the best and shrunk, [`REFINE_LEVELS`] times.
+/// Re-pairing makes χ² jump where two modes cross, so a descent from a
+/// coarse scan point can stall on the wrong side of a jump; a grid does not
+/// care. Returns the best point and the evaluations spent.
+fn refine(
+    problem: &Problem<'_>,
+    cand: &Candidate,
+    mut theta: Vec<f64>,
+    mut chi2: f64,
+    cell: &[f64],
+    cancel: &dyn Fn() -> bool,
+) -> Result<(Vec<f64>, usize), UpdateError> {
+    let p = theta.len();
+    let mut step: Vec<f64> = cell.iter().map(|c| 0.5 * c).collect();
+    let mut evaluations = 0;
+    for _ in 0..REFINE_LEVELS {
+        let centre = theta.clone();
+        for idx in 0..5usize.pow(p as u32) {
+            if cancel() {
+                return Err(UpdateError::Cancelled);
+            }
+            let mut rest = idx;
+            let trial: Vec<f64> = (0..p)
+                .map(|k| {
+                    let offset = (rest % 5) as f64 - 2.0;
+                    rest /= 5;
+                    let (lo, hi) = cand.params[k].bounds;
+                    (centre[k] + offset * step[k]).clamp(lo, hi)
+                })
+                .collect();
+            if trial == centre {
+                continue;
+            }
+            evaluations += 1;
+            if let Ok(e) = evaluate(problem, Some(cand), &trial, false) {
+                if e.chi2 < chi2 {
+                    chi2 = e.chi2;
+                    theta = trial;
+                }
+            }
+        }
+        for s in &mut step {
+            *s *= 0.4;
+        }
+    }
+    Ok((theta, evaluations))
 }
 
 /// Levenberg–Marquardt from `theta`; returns the optimum, its evaluation

@@ -20,7 +20,8 @@ pub mod sensitivity;
 
 use std::time::Instant;
 
-/// Leading candidates refitted with a finer scan and several starts.
+/// Leading candidates refitted with a finer scan and several starts (and,
+/// besides them, the best candidate of every kind).
 const POLISHED: usize = 4;
 
 pub use candidates::{Candidate, EffectKind, JointDirection};
@@ -288,8 +289,10 @@ fn diagnose_step(
             .collect();
         rank::score(nominal.chi2, &scored_in, n_data, options.prior_none)
     };
-    // Polish the leaders: a finer scan and several starts, so that a local
-    // minimum does not decide the ranking.
+    // Polish the leaders, and the best of every kind: a finer scan and
+    // several starts, so that a local minimum of a first fit does not decide
+    // the ranking (a kind with one candidate, the floor or the load
+    // exponent, gets no second chance at another location).
     let (_, _, first) = scored(&fits);
     let mut order: Vec<usize> = (0..fits.len()).collect();
     order.sort_by(|a, b| first[*a].score.total_cmp(&first[*b].score));
@@ -299,7 +302,14 @@ fn diagnose_step(
         ..options.fit
     };
     let leaders_now = leaders(&cands, &all_priors, &fits, nominal.chi2, n_data, options);
-    let polish: Vec<usize> = order.iter().take(POLISHED).copied().collect();
+    let mut polish: Vec<usize> = order.iter().take(POLISHED).copied().collect();
+    for kind in EffectKind::EFFECTS {
+        if let Some(&i) = order.iter().find(|&&i| fits[i].0.kind == kind) {
+            if !polish.contains(&i) {
+                polish.push(i);
+            }
+        }
+    }
     let polish_cands: Vec<&Candidate> = polish.iter().map(|&i| &fits[i].0).collect();
     let mut refined = 0;
     let refits = parallel::fit_each(

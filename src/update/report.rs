@@ -37,8 +37,10 @@ pub struct Effect {
     pub kind: EffectKind,
     /// Connection or body name, where the kind has one.
     pub location: Option<String>,
-    /// Other connections that stand for the same hypothesis (rotational
-    /// stiffness between the same two bodies).
+    /// Other locations that stand for the same hypothesis (rotational
+    /// stiffness between the same two bodies), or that the test cannot tell
+    /// from it (the same kind elsewhere fitting as well, e.g. a mirror-image
+    /// isolator).
     pub equivalent: Vec<String>,
     /// Its parameters.
     pub parameters: Vec<Parameter>,
@@ -353,6 +355,10 @@ fn gap_of_eval(e: &Evaluation) -> Gap {
     e.correlation.gap
 }
 
+/// Score difference under which two candidates of one kind at different
+/// locations count as indistinguishable (posterior odds `e^(−ΔS/2)` > 0.97).
+const TIE_SCORE: f64 = 0.05;
+
 /// Builds the report: the ranking, the winner written into the model and
 /// checked there, the words.
 pub(super) fn build(inp: &Inputs<'_>) -> Result<DiagnoseReport, UpdateError> {
@@ -409,7 +415,7 @@ pub(super) fn build(inp: &Inputs<'_>) -> Result<DiagnoseReport, UpdateError> {
         Some((c, f)) => {
             let params = parameters(c, f);
             let fitted_gap = f.evaluation.correlation.gap;
-            let sentence = why(
+            let mut sentence = why(
                 c.kind,
                 c.location.as_deref(),
                 &params,
@@ -417,6 +423,25 @@ pub(super) fn build(inp: &Inputs<'_>) -> Result<DiagnoseReport, UpdateError> {
                 &before.gap,
                 &fitted_gap,
             );
+            // Same kind elsewhere, as good to within a few hundredths of a
+            // score unit (posterior odds within a few %): a mirror-image
+            // location the test cannot tell from the winner.
+            let ties: Vec<String> = ranked
+                .iter()
+                .skip(1)
+                .filter(|r| r.kind == c.kind && r.behind < TIE_SCORE)
+                .filter_map(|r| r.location.clone())
+                .filter(|l| Some(l) != c.location.as_ref() && !c.equivalent.contains(l))
+                .collect();
+            if !ties.is_empty() {
+                let list: Vec<String> = ties.iter().map(|l| format!("`{l}`")).collect();
+                sentence += &format!(
+                    "; the test cannot tell this from the same effect at {}, which fits as well",
+                    list.join(", ")
+                );
+            }
+            let mut equivalent = c.equivalent.clone();
+            equivalent.extend(ties);
             let updated = apply::apply(inp.raw, inp.base, c, &f.values, &sentence);
             let name = updated
                 .name
@@ -430,7 +455,7 @@ pub(super) fn build(inp: &Inputs<'_>) -> Result<DiagnoseReport, UpdateError> {
                 Effect {
                     kind: c.kind,
                     location: c.location.clone(),
-                    equivalent: c.equivalent.clone(),
+                    equivalent,
                     parameters: params,
                     why: sentence,
                 },

@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{case_from, Case, Hidden};
+use common::{case_from, case_on, Case, Hidden, Rng};
 use modescope::correlate::{self, measured};
 use modescope::model;
 use modescope::update::{self, DiagnoseOptions, DiagnoseReport};
@@ -161,4 +161,32 @@ fn a_mirror_image_location_is_named_as_equivalent() {
     );
     assert!(named.len() >= 2, "the tie is reported: {named:?}");
     assert!(r.effect.why.contains("cannot tell"), "{}", r.effect.why);
+}
+
+#[test]
+#[ignore = "the example models with hidden effects (they are tuned on nothing here, but they are examples): cargo test --test diagnose_hidden example_sweep -- --ignored --nocapture"]
+fn example_sweep() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
+    let (mut right, mut n) = (0, 0);
+    for file in [
+        "dmm.json",
+        "mirror_support.json",
+        "optical_table.json",
+        "two_body.json",
+    ] {
+        let text = std::fs::read_to_string(dir.join(file)).unwrap();
+        let nominal: serde_json::Value = serde_json::from_str(&text).unwrap();
+        for kind in KINDS {
+            for seed in [1u64, 2, 3] {
+                let Some(case) = case_on(&nominal, file, Rng::new(seed), kind) else {
+                    continue;
+                };
+                let r = run(&case);
+                n += 1;
+                right += usize::from(named_right(&case, &r));
+                eprintln!("{}", line(&case, &r));
+            }
+        }
+    }
+    eprintln!("named right {right} of {n}");
 }

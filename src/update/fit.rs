@@ -148,10 +148,10 @@ pub fn fit(
 }
 
 /// Levels of the local grid search between the scan and the descent.
-const REFINE_LEVELS: usize = 3;
+const REFINE_LEVELS: usize = 4;
 
-/// A local grid search about a scan point: 5 points a side spanning one
-/// scan cell, moved to the best and shrunk, [`REFINE_LEVELS`] times.
+/// A local grid search about a scan point: 3 points a side spanning one
+/// scan cell, moved to the best and halved, [`REFINE_LEVELS`] times.
 /// Re-pairing makes χ² jump where two modes cross, so a descent from a
 /// coarse scan point can stall on the wrong side of a jump; a grid does not
 /// care. Returns the best point and the evaluations spent.
@@ -168,15 +168,15 @@ fn refine(
     let mut evaluations = 0;
     for _ in 0..REFINE_LEVELS {
         let centre = theta.clone();
-        for idx in 0..5usize.pow(p as u32) {
+        for idx in 0..3usize.pow(p as u32) {
             if cancel() {
                 return Err(UpdateError::Cancelled);
             }
             let mut rest = idx;
             let trial: Vec<f64> = (0..p)
                 .map(|k| {
-                    let offset = (rest % 5) as f64 - 2.0;
-                    rest /= 5;
+                    let offset = (rest % 3) as f64 - 1.0;
+                    rest /= 3;
                     let (lo, hi) = cand.params[k].bounds;
                     (centre[k] + offset * step[k]).clamp(lo, hi)
                 })
@@ -193,7 +193,7 @@ fn refine(
             }
         }
         for s in &mut step {
-            *s *= 0.4;
+            *s *= 0.5;
         }
     }
     Ok((theta, evaluations))

@@ -441,8 +441,21 @@ pub fn case(seed: u64, kind: Hidden) -> Option<Case> {
     let mut rng = Rng::new(seed);
     let n_bodies = 2 + rng.index(4);
     let nominal = assembly(&mut rng, n_bodies);
-    let (truth, locations, what) = hide(&nominal, kind, &mut rng)?;
+    case_on(
+        &nominal,
+        &format!("seed {seed}, {n_bodies} bodies"),
+        rng,
+        kind,
+    )
+}
+
+/// A case on a given nominal model (JSON), e.g. one of the examples.
+pub fn case_on(nominal: &Value, label: &str, mut rng: Rng, kind: Hidden) -> Option<Case> {
+    let (truth, locations, what) = hide(nominal, kind, &mut rng)?;
     let truth = raw(&truth);
+    // Some hidden changes do not make a valid model of every assembly (a
+    // compliant floor under exact ground constraints); such a case is skipped.
+    model::validate(&truth, "truth").ok()?;
     let n_modes = 6 + rng.index(5);
     let drop = rng.uniform() < 0.3;
     let measured = measure(&truth, &mut rng, n_modes, drop);
@@ -451,7 +464,7 @@ pub fn case(seed: u64, kind: Hidden) -> Option<Case> {
     // or mean MAC below 0.98). This is a property of the case, checked on
     // the nominal model alone, never on what diagnose answers.
     if kind != Hidden::None {
-        let nom = checked(&raw(&nominal));
+        let nom = checked(&raw(nominal));
         let meas = modescope::correlate::measured::check(&measured, &nom, "generated").ok()?;
         let (c, _) = modescope::correlate::correlate(&nom, &meas).ok()?;
         let visible = c.gap.freq_rel_rms.is_some_and(|f| f >= 0.01)
@@ -461,13 +474,13 @@ pub fn case(seed: u64, kind: Hidden) -> Option<Case> {
         }
     }
     Some(Case {
-        nominal: raw(&nominal),
+        nominal: raw(nominal),
         truth,
         measured,
         kind,
         locations,
         what: format!(
-            "seed {seed}, {n_bodies} bodies, {n_modes} modes{}: {what}",
+            "{label}, {n_modes} modes{}: {what}",
             if drop { " (one dropped)" } else { "" }
         ),
     })

@@ -47,7 +47,8 @@ pub fn run(args: &CorrelateArgs) -> anyhow::Result<()> {
         )
     })?;
     if let Some(path) = &args.plot {
-        plot(&corr, path)?;
+        let title = format!("model: {}\ntest: {}", loaded.model.name, measured.name);
+        plot(&corr, &title, path)?;
     }
     if args.json {
         println!(
@@ -61,13 +62,13 @@ pub fn run(args: &CorrelateArgs) -> anyhow::Result<()> {
 }
 
 #[cfg(feature = "gui")]
-fn plot(corr: &Correlation, path: &std::path::Path) -> anyhow::Result<()> {
-    correlate::plot::write_png(corr, path)?;
+fn plot(corr: &Correlation, title: &str, path: &std::path::Path) -> anyhow::Result<()> {
+    correlate::plot::write_png(corr, title, path)?;
     Ok(())
 }
 
 #[cfg(not(feature = "gui"))]
-fn plot(_corr: &Correlation, path: &std::path::Path) -> anyhow::Result<()> {
+fn plot(_corr: &Correlation, _title: &str, path: &std::path::Path) -> anyhow::Result<()> {
     anyhow::bail!(
         "cannot draw `{}`: this modescope was built without the `gui` feature, which `--plot` needs (rebuild with default features)",
         path.display()

@@ -246,7 +246,7 @@ pub fn check(raw: &RawMeasured, model: &Model, file: &str) -> Result<Measured, C
                         s.name,
                         s.body,
                         model.name,
-                        list_names(model)
+                        model.body_names_for_messages()
                     ),
                 );
             }
@@ -366,17 +366,6 @@ fn check_values(v: &[f64], ns: usize, path: &str, out: &mut Vec<Problem>) -> boo
         }
     }
     ok
-}
-
-fn list_names(model: &Model) -> String {
-    let names: Vec<String> = model
-        .bodies
-        .iter()
-        .take(8)
-        .map(|b| format!("`{}`", b.name))
-        .collect();
-    let more = if model.bodies.len() > 8 { ", …" } else { "" };
-    format!("{}{more}", names.join(", "))
 }
 
 #[cfg(test)]

@@ -110,6 +110,19 @@ impl Floor {
 }
 
 impl Model {
+    /// The first eight body names, quoted, for messages that name what a
+    /// file could have meant (`` `base`, `top`, … ``).
+    pub fn body_names_for_messages(&self) -> String {
+        let names: Vec<String> = self
+            .bodies
+            .iter()
+            .take(8)
+            .map(|b| format!("`{}`", b.name))
+            .collect();
+        let more = if self.bodies.len() > 8 { ", …" } else { "" };
+        format!("{}{more}", names.join(", "))
+    }
+
     /// Index of the body with this name (`None` for unknown names and for
     /// `"ground"`).
     pub fn body_index(&self, name: &str) -> Option<usize> {

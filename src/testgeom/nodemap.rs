@@ -81,7 +81,7 @@ impl NodeMap {
                 }),
                 None => problems.push(Problem {
                     path,
-                    message: format!("node {node} is mapped to body `{body}`, which model `{}` does not have (bodies: {})", model.name, body_names(model)),
+                    message: format!("node {node} is mapped to body `{body}`, which model `{}` does not have (bodies: {})", model.name, model.body_names_for_messages()),
                 }),
             }
         }
@@ -132,17 +132,6 @@ impl NodeMap {
         s.push('\n');
         s
     }
-}
-
-fn body_names(model: &Model) -> String {
-    let names: Vec<String> = model
-        .bodies
-        .iter()
-        .take(8)
-        .map(|b| format!("`{}`", b.name))
-        .collect();
-    let more = if model.bodies.len() > 8 { ", …" } else { "" };
-    format!("{}{more}", names.join(", "))
 }
 
 /// Reads and checks a node-map file.

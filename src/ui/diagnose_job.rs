@@ -30,15 +30,8 @@ fn run_diagnosis(
     report: &mut dyn FnMut(Progress),
     cancel: &dyn Fn() -> bool,
 ) -> DiagnoseResult {
-    update::diagnose(raw, measured, &DiagnoseOptions::default(), report, cancel).map_err(|e| {
-        let mut s = e.to_string();
-        let mut src = std::error::Error::source(&e);
-        while let Some(c) = src {
-            s += &format!(": {c}");
-            src = c.source();
-        }
-        s
-    })
+    update::diagnose(raw, measured, &DiagnoseOptions::default(), report, cancel)
+        .map_err(super::measurement::chain)
 }
 
 fn fraction(p: &Progress) -> f64 {

@@ -206,8 +206,8 @@ fn import_uff(
     testgeom::import(uff, model, map, &ImportOptions::default()).map_err(chain)
 }
 
-/// An error with its causes, one per line.
-fn chain(e: impl std::error::Error) -> String {
+/// An error with its causes, `: `-separated.
+pub(super) fn chain(e: impl std::error::Error) -> String {
     let mut s = e.to_string();
     let mut src = e.source();
     while let Some(c) = src {

@@ -172,35 +172,49 @@ fn validate(raw: &RawModel) -> Result<Model, UpdateError> {
         .map_err(UpdateError::Model)
 }
 
+/// One candidate fitted so far, as the provisional ranking needs it.
+struct Fitted {
+    /// Index into the step's candidates.
+    index: usize,
+    /// `χ²` at its optimum.
+    chi2: f64,
+    /// Relative rms frequency error after its fit.
+    freq_rel_rms: Option<f64>,
+}
+
+impl Fitted {
+    fn of(index: usize, f: &Fit) -> Fitted {
+        Fitted {
+            index,
+            chi2: f.evaluation.chi2,
+            freq_rel_rms: f.evaluation.correlation.gap.freq_rel_rms,
+        }
+    }
+}
+
 /// The provisional ranking of the fits so far, with the priors every
 /// candidate of the step will have (so that a leader's score does not jump
 /// when later candidates are fitted).
 fn leaders(
     cands: &[Candidate],
     all_priors: &[f64],
-    fits: &[(Candidate, Fit)],
+    fitted: &[Fitted],
     chi2_none: f64,
     n_data: usize,
     options: &DiagnoseOptions,
 ) -> Vec<Leader> {
-    let inputs: Vec<(f64, usize, f64)> = fits
+    let inputs: Vec<(f64, usize, f64)> = fitted
         .iter()
-        .map(|(c, f)| {
-            let prior = cands
-                .iter()
-                .position(|x| x.label == c.label)
-                .map_or(f64::MIN_POSITIVE, |k| all_priors[k]);
-            (f.evaluation.chi2, c.params.len(), prior)
-        })
+        .map(|f| (f.chi2, cands[f.index].params.len(), all_priors[f.index]))
         .collect();
     let (_, none, scores) = rank::score(chi2_none, &inputs, n_data, options.prior_none);
-    let mut out: Vec<Leader> = fits
+    let mut out: Vec<Leader> = fitted
         .iter()
         .zip(&scores)
-        .map(|((c, f), s)| Leader {
-            label: c.label.clone(),
+        .map(|(f, s)| Leader {
+            label: cands[f.index].label.clone(),
             ahead_of_none: none.score - s.score,
-            freq_rel_rms: f.evaluation.correlation.gap.freq_rel_rms,
+            freq_rel_rms: f.freq_rel_rms,
         })
         .collect();
     out.sort_by(|a, b| b.ahead_of_none.total_cmp(&a.ahead_of_none));
@@ -247,7 +261,7 @@ fn diagnose_step(
     }
     // Fitted on every core; progress and the provisional ranking follow the
     // fits as they end, the results are kept in candidate order.
-    let mut so_far: Vec<(Candidate, Fit)> = Vec::new();
+    let mut so_far: Vec<Fitted> = Vec::new();
     let mut finished = 0;
     let refs: Vec<&Candidate> = cands.iter().collect();
     let results = parallel::fit_each(
@@ -257,7 +271,7 @@ fn diagnose_step(
         &mut |i, r| {
             finished += 1;
             if let Ok(f) = r {
-                so_far.push((cands[i].clone(), f.clone()));
+                so_far.push(Fitted::of(i, f));
             }
             progress(Progress {
                 index: finished,
@@ -269,10 +283,13 @@ fn diagnose_step(
         },
         cancel,
     )?;
-    for (c, r) in cands.iter().zip(results) {
+    // Candidate index of each entry of `fits` (failed fits are skipped).
+    let mut fit_index: Vec<usize> = Vec::new();
+    for (i, (c, r)) in cands.iter().zip(results).enumerate() {
         match r {
             Ok(f) => {
                 evaluations += f.evaluations;
+                fit_index.push(i);
                 fits.push((c.clone(), f));
             }
             Err(UpdateError::Cancelled) => return Err(UpdateError::Cancelled),
@@ -301,7 +318,12 @@ fn diagnose_step(
         starts: 3,
         ..options.fit
     };
-    let leaders_now = leaders(&cands, &all_priors, &fits, nominal.chi2, n_data, options);
+    let fitted: Vec<Fitted> = fits
+        .iter()
+        .zip(&fit_index)
+        .map(|((_, f), &i)| Fitted::of(i, f))
+        .collect();
+    let leaders_now = leaders(&cands, &all_priors, &fitted, nominal.chi2, n_data, options);
     let mut polish: Vec<usize> = order.iter().take(POLISHED).copied().collect();
     for kind in EffectKind::EFFECTS {
         if let Some(&i) = order.iter().find(|&&i| fits[i].0.kind == kind) {

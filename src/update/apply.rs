@@ -14,7 +14,7 @@
 
 use serde_json::{json, Value};
 
-use super::candidates::{floor_form, joint_matrix, Candidate, Change};
+use super::candidates::{floor_form, joint_matrix, Candidate, Change, JointDirection};
 use crate::model::{RawFloor, RawModel, StiffnessForm};
 
 fn append(note: &mut Option<String>, text: &str) {
@@ -125,8 +125,15 @@ pub fn apply(
         } => {
             let c = &mut out.connections[*connection];
             let old = c.stiffness.to_string();
-            let k = joint_matrix(base, *direction, values[0], *size);
-            c.stiffness = matrix_json(&k);
+            match direction {
+                // A strut stays a strut: the spec's scalar rule for axial
+                // members along one line gives exactly the fitted series.
+                JointDirection::Axial(n) if c.stiffness.get("axial").is_some() => {
+                    let spring = json!({ "axial": values[0], "direction": [n.x, n.y, n.z] });
+                    c.stiffness = json!({ "series": [c.stiffness.clone(), spring] });
+                }
+                _ => c.stiffness = matrix_json(&joint_matrix(base, *direction, values[0], *size)),
+            }
             append(
                 &mut c.note,
                 &format!(
@@ -217,4 +224,56 @@ pub fn apply(
     }
     append(&mut out.note, &tag);
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{parse_raw, validate, Floor};
+    use crate::update::candidates::enumerate;
+
+    fn elastic_hz(m: &crate::model::Model) -> Vec<f64> {
+        crate::solve::solve(m)
+            .unwrap()
+            .elastic()
+            .map(|x| x.frequency_hz)
+            .collect()
+    }
+
+    #[test]
+    fn a_strut_compliance_is_written_as_a_strut_with_the_fitted_modes() {
+        let text = r#"{"format": "modescope-model/1", "bodies": [
+            {"name": "b", "mass": 20, "com": [0, 0, 0.2], "inertia": [0.4, 0.5, 0.6]}],
+          "connections": [
+            {"name": "m1", "bodies": ["b", "ground"], "point": [0.3, 0, 0], "stiffness": {"diagonal": [1e6, 1e6, 3e6]}},
+            {"name": "m2", "bodies": ["b", "ground"], "point": [-0.2, 0.2, 0], "stiffness": {"diagonal": [1e6, 1e6, 3e6]}},
+            {"name": "m3", "bodies": ["b", "ground"], "point": [-0.2, -0.2, 0], "stiffness": {"diagonal": [1e6, 1e6, 3e6]}},
+            {"name": "s", "bodies": ["b", "ground"], "point": [0, 0.3, 0.2], "stiffness": {"axial": 5e6, "direction": [0.3, 1, 0.5]}}]}"#;
+        let raw = parse_raw(text, "strut.json").unwrap();
+        let model = validate(&raw, "strut.json").unwrap().0;
+        let cands = enumerate(&model, &Floor::AsModeled, 1e3);
+        let strut: Vec<&Candidate> = cands
+            .iter()
+            .filter(|c| {
+                c.kind == super::super::EffectKind::JointCompliance
+                    && c.location.as_deref() == Some("s")
+            })
+            .collect();
+        assert_eq!(strut.len(), 1, "one direction for a strut: along it");
+        assert_eq!(strut[0].label, "joint_compliance axial @ s");
+        let k = [1.5e6];
+        let fitted = elastic_hz(&strut[0].build(&model, &k));
+        let written = apply(&raw, &model, strut[0], &k, "test");
+        let s = written.connections.iter().find(|c| c.name == "s").unwrap();
+        assert!(s.stiffness.get("series").is_some(), "{}", s.stiffness);
+        let reread = validate(&written, "written").unwrap().0;
+        let again = elastic_hz(&reread);
+        assert_eq!(fitted.len(), again.len());
+        for (a, b) in fitted.iter().zip(&again) {
+            assert!((a - b).abs() < 1e-9 * a, "{fitted:?} vs {again:?}");
+        }
+        // The strut got softer, so some mode dropped.
+        let before = elastic_hz(&model);
+        assert!(fitted.iter().zip(&before).any(|(a, b)| a < &(b * 0.999)));
+    }
 }

@@ -8,13 +8,13 @@
 //!
 //! | kind | location | θ |
 //! |---|---|---|
-//! | `joint_compliance` | connection | ln k (N/m) of a series spring along global x, y, z, or the horizontal pair (one k for x and y) |
-//! | `rotational_stiffness` | connection carrying no moment | ln k_bend, ln k_tors (N·m/rad), torsion about the connection's axis |
+//! | `joint_compliance` | connection | ln k (N/m) of a series spring along global x, y, z, or the horizontal pair (one k for x and y); in an `axial` strut, along the strut only |
+//! | `rotational_stiffness` | connection carrying no moment | ln k_bend, ln k_tors (N·m/rad), torsion about the connection's axis (and, where that is not global z, a second hypothesis about global z) |
 //! | `missing_mass` | body | ln α: mass and inertia × (1 + α), centre of mass kept |
 //! | `floor_compliance` | – | ln k_h, ln k_v (N/m) of a floor under every ground connection |
 //! | `load_dependent_stiffness` | – | β: each `mount` scaled by `(|F_i| / mean |F|)^β` |
 
-use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3};
+use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3, Vector6};
 
 use crate::model::{EffectiveStiffness, Floor, Model, RigidKind, StiffnessForm};
 use crate::solve;
@@ -60,7 +60,7 @@ impl EffectKind {
 }
 
 /// Direction of a joint compliance, global axes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum JointDirection {
     /// Along x.
     X,
@@ -70,26 +70,40 @@ pub enum JointDirection {
     Z,
     /// x and y with one stiffness.
     Horizontal,
+    /// Along a strut (an `axial` connection), the unit direction given:
+    /// any series spring in a strut only softens it along its line.
+    Axial(Vector3<f64>),
 }
 
 impl JointDirection {
-    /// The word used in names: `x`, `y`, `z`, `horizontal`.
+    /// The word used in names: `x`, `y`, `z`, `horizontal`, `axial`.
     pub fn name(self) -> &'static str {
         match self {
             JointDirection::X => "x",
             JointDirection::Y => "y",
             JointDirection::Z => "z",
             JointDirection::Horizontal => "horizontal",
+            JointDirection::Axial(_) => "axial",
         }
     }
 
-    /// The global translation indices it acts on.
-    pub fn indices(self) -> &'static [usize] {
+    /// The unit global translations the spring acts along, as 6-vectors
+    /// `[u, 0]` (one spring constant for all of them).
+    pub fn vectors(self) -> Vec<Vector6<f64>> {
+        let unit = |i: usize| {
+            let mut v = Vector6::zeros();
+            v[i] = 1.0;
+            v
+        };
         match self {
-            JointDirection::X => &[0],
-            JointDirection::Y => &[1],
-            JointDirection::Z => &[2],
-            JointDirection::Horizontal => &[0, 1],
+            JointDirection::X => vec![unit(0)],
+            JointDirection::Y => vec![unit(1)],
+            JointDirection::Z => vec![unit(2)],
+            JointDirection::Horizontal => vec![unit(0), unit(1)],
+            JointDirection::Axial(n) => {
+                let n = n.normalize();
+                vec![Vector6::new(n.x, n.y, n.z, 0.0, 0.0, 0.0)]
+            }
         }
     }
 }
@@ -312,14 +326,22 @@ pub fn enumerate(model: &Model, tested_floor: &Floor, rigid_factor: f64) -> Vec<
             continue;
         };
         let (base, size) = springified(&e, kt, kr, rigid_factor);
-        for direction in [
-            JointDirection::X,
-            JointDirection::Y,
-            JointDirection::Z,
-            JointDirection::Horizontal,
-        ] {
-            let idx = direction.indices();
-            let reference = idx.iter().map(|&d| base[(d, d)]).sum::<f64>() / idx.len() as f64;
+        let directions = match &c.stiffness {
+            StiffnessForm::Axial { direction, .. } => vec![JointDirection::Axial(*direction)],
+            _ => vec![
+                JointDirection::X,
+                JointDirection::Y,
+                JointDirection::Z,
+                JointDirection::Horizontal,
+            ],
+        };
+        for direction in directions {
+            let vs = direction.vectors();
+            let reference = vs
+                .iter()
+                .map(|v| (v.transpose() * base * v)[0])
+                .sum::<f64>()
+                / vs.len() as f64;
             if reference <= 0.0 {
                 continue;
             }
@@ -337,40 +359,50 @@ pub fn enumerate(model: &Model, tested_floor: &Floor, rigid_factor: f64) -> Vec<
                 equivalent: Vec::new(),
             });
         }
-        let moment_free = !e.transmits_moment;
-        if moment_free {
-            let axes = torsion_axes(&c.stiffness);
-            let pair = ordered(c.body_a, c.body_b);
-            if let Some(k) = rot_seen
-                .iter()
-                .position(|(a, b, ax, _)| (*a, *b) == pair && (ax - axes).abs().max() < 1e-9)
-            {
-                let owner = rot_seen[k].3;
-                if let Some(cand) = out.iter_mut().find(|x| {
-                    x.kind == EffectKind::RotationalStiffness && matches!(x.change, Change::Rotational { connection, .. } if connection == owner)
-                }) {
-                    cand.equivalent.push(c.name.clone());
-                }
-                continue;
+        if !e.transmits_moment {
+            // Torsion about the connection's own axis (a strut's line, a
+            // form's local z) and, where that is not global z, also about
+            // global z: a moment-carrying housing is as often square to the
+            // machine as to the strut.
+            let own = torsion_axes(&c.stiffness);
+            let mut options = vec![(own, "")];
+            if (own - Matrix3::identity()).abs().max() > 1e-9 {
+                options.push((Matrix3::identity(), " global axes"));
             }
-            rot_seen.push((pair.0, pair.1, axes, i));
-            let length = arm_length(model, c);
-            let ktr = (e.k[(0, 0)] + e.k[(1, 1)] + e.k[(2, 2)]).max(kt * 1e-3) / 3.0;
-            let reference = ktr * length * length;
-            out.push(Candidate {
-                kind: EffectKind::RotationalStiffness,
-                location: Some(c.name.clone()),
-                label: format!("rotational_stiffness @ {}", c.name),
-                change: Change::Rotational {
-                    connection: i,
-                    axes,
-                },
-                params: vec![
-                    ParamSpec::stiffness("bending_n_m_per_rad", "N·m/rad", reference),
-                    ParamSpec::stiffness("torsion_n_m_per_rad", "N·m/rad", reference),
-                ],
-                equivalent: Vec::new(),
-            });
+            let pair = ordered(c.body_a, c.body_b);
+            for (axes, tag) in options {
+                if let Some(k) = rot_seen
+                    .iter()
+                    .position(|(a, b, ax, _)| (*a, *b) == pair && (ax - axes).abs().max() < 1e-9)
+                {
+                    let owner = rot_seen[k].3;
+                    if let Some(cand) = out.iter_mut().find(|x| {
+                        matches!(&x.change, Change::Rotational { connection, axes: ax }
+                            if *connection == owner && (ax - axes).abs().max() < 1e-9)
+                    }) {
+                        cand.equivalent.push(c.name.clone());
+                    }
+                    continue;
+                }
+                rot_seen.push((pair.0, pair.1, axes, i));
+                let length = arm_length(model, c);
+                let ktr = (e.k[(0, 0)] + e.k[(1, 1)] + e.k[(2, 2)]).max(kt * 1e-3) / 3.0;
+                let reference = ktr * length * length;
+                out.push(Candidate {
+                    kind: EffectKind::RotationalStiffness,
+                    location: Some(c.name.clone()),
+                    label: format!("rotational_stiffness{tag} @ {}", c.name),
+                    change: Change::Rotational {
+                        connection: i,
+                        axes,
+                    },
+                    params: vec![
+                        ParamSpec::stiffness("bending_n_m_per_rad", "N·m/rad", reference),
+                        ParamSpec::stiffness("torsion_n_m_per_rad", "N·m/rad", reference),
+                    ],
+                    equivalent: Vec::new(),
+                });
+            }
         }
     }
     // Missing mass.
@@ -465,7 +497,7 @@ pub fn mount_load_ratios(model: &Model) -> Option<Vec<(usize, f64)>> {
 }
 
 /// The stiffness after a series spring of stiffness `k` along `direction`
-/// (Woodbury: `K = K₀ − K₀E (D + EᵀK₀E)⁻¹ EᵀK₀`, exact also for a
+/// (Woodbury: `K = K₀ − K₀E (k I + EᵀK₀E)⁻¹ EᵀK₀`, exact also for a
 /// singular `K₀`), as an `n×n` matrix (`n` = `size`).
 pub fn joint_matrix(
     base: &Matrix6<f64>,
@@ -473,28 +505,15 @@ pub fn joint_matrix(
     k: f64,
     size: usize,
 ) -> DMatrix<f64> {
-    let idx = direction.indices();
-    let m = idx.len();
-    let mut s = DMatrix::<f64>::zeros(m, m);
-    for (a, &i) in idx.iter().enumerate() {
-        for (b, &j) in idx.iter().enumerate() {
-            s[(a, b)] = base[(i, j)];
-        }
-        s[(a, a)] += k;
-    }
+    let vs = direction.vectors();
+    let m = vs.len();
+    let e = DMatrix::<f64>::from_fn(6, m, |r, c| vs[c][r]);
+    let k0 = DMatrix::<f64>::from_fn(6, 6, |r, c| base[(r, c)]);
+    let k0e = &k0 * &e;
+    let s = e.transpose() * &k0e + DMatrix::<f64>::identity(m, m) * k;
     let s_inv = s.try_inverse().unwrap_or_else(|| DMatrix::zeros(m, m));
-    let mut out = DMatrix::<f64>::zeros(size, size);
-    for r in 0..size {
-        for c in 0..size {
-            let mut corr = 0.0;
-            for (a, &i) in idx.iter().enumerate() {
-                for (b, &j) in idx.iter().enumerate() {
-                    corr += base[(r, i)] * s_inv[(a, b)] * base[(j, c)];
-                }
-            }
-            out[(r, c)] = base[(r, c)] - corr;
-        }
-    }
+    let full = &k0 - &k0e * s_inv * k0e.transpose();
+    let mut out = DMatrix::<f64>::from_fn(size, size, |r, c| full[(r, c)]);
     for r in 0..size {
         for c in 0..r {
             let v = 0.5 * (out[(r, c)] + out[(c, r)]);
@@ -606,5 +625,39 @@ impl Candidate {
             }
         }
         m
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_series_spring_in_a_strut_is_the_scalar_series_rule() {
+        let n = Vector3::new(1.0, -2.0, 2.0) / 3.0;
+        let (ka, k) = (4e6, 1e6);
+        let mut base = Matrix6::zeros();
+        base.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&(n * n.transpose() * ka));
+        let got = joint_matrix(&base, JointDirection::Axial(n), k, 3);
+        let want = n * n.transpose() * (ka * k / (ka + k));
+        for r in 0..3 {
+            for c in 0..3 {
+                assert!(
+                    (got[(r, c)] - want[(r, c)]).abs() < 1e-6 * ka,
+                    "{got} vs {want}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_series_spring_along_x_softens_only_x_of_a_diagonal_connection() {
+        let base = Matrix6::from_diagonal(&Vector6::new(2e6, 3e6, 5e6, 1e4, 1e4, 2e4));
+        let got = joint_matrix(&base, JointDirection::X, 2e6, 6);
+        assert!((got[(0, 0)] - 1e6).abs() < 1e-3);
+        for i in 1..6 {
+            assert!((got[(i, i)] - base[(i, i)]).abs() < 1e-3);
+        }
     }
 }

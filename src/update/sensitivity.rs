@@ -21,7 +21,7 @@
 
 use nalgebra::{Complex, Matrix3, Matrix6};
 
-use super::candidates::{Candidate, Change};
+use super::candidates::{Candidate, Change, JointDirection};
 use super::UpdateError;
 use crate::correlate::gap::{correlate_at_sensors, ModelModeRef};
 use crate::correlate::sensors::{at_sensors, sensor_rows};
@@ -323,10 +323,10 @@ fn derivative_blocks(
     let fd = |conn: usize, pj: usize| -> Matrix6<f64> {
         fd_block(problem, cand, theta, conn, pj, &tested.floor)
     };
-    let series_term = |k: &Matrix6<f64>, dirs: &[usize], kval: f64| -> Matrix6<f64> {
+    let series_term = |k: &Matrix6<f64>, dirs: &[nalgebra::Vector6<f64>], kval: f64| {
         let mut out = Matrix6::zeros();
-        for &d in dirs {
-            let col = k.column(d).into_owned();
+        for d in dirs {
+            let col = k * d;
             out += col * col.transpose() / kval;
         }
         out
@@ -342,7 +342,7 @@ fn derivative_blocks(
             };
             vec![vec![Block::Stiffness(
                 ci,
-                series_term(&k_of(ci), direction.indices(), p[0]),
+                series_term(&k_of(ci), &direction.vectors(), p[0]),
             )]]
         }
         Change::Rotational { connection, axes } => {
@@ -386,8 +386,14 @@ fn derivative_blocks(
             for (ci, a) in asm.connections.iter().enumerate() {
                 if model.connections[a.index].is_grounded() {
                     let k = k_of(ci);
-                    h.push(Block::Stiffness(ci, series_term(&k, &[0, 1], p[0])));
-                    v.push(Block::Stiffness(ci, series_term(&k, &[2], p[1])));
+                    h.push(Block::Stiffness(
+                        ci,
+                        series_term(&k, &JointDirection::Horizontal.vectors(), p[0]),
+                    ));
+                    v.push(Block::Stiffness(
+                        ci,
+                        series_term(&k, &JointDirection::Z.vectors(), p[1]),
+                    ));
                 }
             }
             vec![h, v]

@@ -359,6 +359,10 @@ fn gap_of_eval(e: &Evaluation) -> Gap {
 /// locations count as indistinguishable (posterior odds `e^(−ΔS/2)` > 0.97).
 const TIE_SCORE: f64 = 0.05;
 
+/// Score difference under which a runner-up of the same kind elsewhere is
+/// named in the sentence as nearly as good (posterior odds under e : 1).
+const NEAR_SCORE: f64 = 2.0;
+
 /// Builds the report: the ranking, the winner written into the model and
 /// checked there, the words.
 pub(super) fn build(inp: &Inputs<'_>) -> Result<DiagnoseReport, UpdateError> {
@@ -438,6 +442,32 @@ pub(super) fn build(inp: &Inputs<'_>) -> Result<DiagnoseReport, UpdateError> {
                 sentence += &format!(
                     "; the test cannot tell this from the same effect at {}, which fits as well",
                     list.join(", ")
+                );
+            }
+            // Close but not tied: say so, so that the designer checks the
+            // location before trusting it.
+            let near: Vec<String> = ranked
+                .iter()
+                .skip(1)
+                .filter(|r| r.kind == c.kind && (TIE_SCORE..NEAR_SCORE).contains(&r.behind))
+                .filter(|r| {
+                    r.location.as_ref().is_some_and(|l| {
+                        Some(l) != c.location.as_ref() && !c.equivalent.contains(l)
+                    })
+                })
+                .take(3)
+                .map(|r| {
+                    format!(
+                        "`{}` (odds only {:.1} : 1 against it)",
+                        r.location.as_deref().unwrap_or("?"),
+                        (0.5 * r.behind).exp()
+                    )
+                })
+                .collect();
+            if !near.is_empty() {
+                sentence += &format!(
+                    "; the same effect at {} fits nearly as well: sensors near both would tell them apart",
+                    near.join(", ")
                 );
             }
             let mut equivalent = c.equivalent.clone();

@@ -73,18 +73,21 @@ fn line(case: &Case, r: &DiagnoseReport) -> String {
     )
 }
 
+/// The gap after the update is at the noise: rms frequency error under
+/// 0.8 % (the noise is 0.3 %), mean MAC above 0.95, no more unpaired modes.
+fn gap_closed(r: &DiagnoseReport) -> bool {
+    r.gap_after.freq_rel_rms.unwrap_or(1.0) < 0.008
+        && r.gap_after.mac_mean.unwrap_or(0.0) > 0.95
+        && r.gap_after.unpaired <= r.gap_before.unpaired
+}
+
 fn sweep(starts: &[u64]) -> Vec<(bool, bool, String)> {
     let mut out = Vec::new();
     for kind in KINDS {
         for &s in starts {
             let case = case_from(s, kind);
             let r = run(&case);
-            let right = named_right(&case, &r);
-            let after = r.gap_after.freq_rel_rms.unwrap_or(1.0);
-            let gap_ok = after < 0.008
-                && r.gap_after.mac_mean.unwrap_or(0.0) > 0.95
-                && r.gap_after.unpaired <= r.gap_before.unpaired;
-            out.push((right, gap_ok, line(&case, &r)));
+            out.push((named_right(&case, &r), gap_closed(&r), line(&case, &r)));
         }
     }
     out
@@ -189,4 +192,169 @@ fn example_sweep() {
         }
     }
     eprintln!("named right {right} of {n}");
+}
+
+/// Bench seeds asserted on (nothing was tuned on benches).
+const BENCH_ASSERT_STARTS: [u64; 2] = [3001, 3203];
+
+/// Named right, or an exact tie the report declares (`equivalent`): a
+/// mirror-image location no test can tell from the true one.
+fn named_right_or_tied(case: &Case, r: &DiagnoseReport) -> bool {
+    named_right(case, r)
+        || (r.effect.kind.name() == case.kind.name()
+            && r.effect
+                .equivalent
+                .iter()
+                .any(|l| case.locations.contains(l)))
+}
+
+/// As [`named_right_or_tied`], or the right kind with the true location
+/// named in `why` as fitting nearly as well (odds under 10 : 1): a near
+/// mirror the test can barely tell apart, and the report says so.
+fn named_right_or_flagged(case: &Case, r: &DiagnoseReport) -> bool {
+    let flagged = r
+        .effect
+        .why
+        .split_once("; the same effect at ")
+        .and_then(|(_, rest)| rest.split_once(" fits nearly as well"))
+        .map(|(names, _)| names.to_string())
+        .unwrap_or_default();
+    named_right_or_tied(case, r)
+        || (r.effect.kind.name() == case.kind.name()
+            && case
+                .locations
+                .iter()
+                .any(|l| flagged.contains(&format!("`{l}`"))))
+}
+
+#[test]
+fn diagnose_names_hidden_kinds_on_benches_of_instruments() {
+    let mut bad = Vec::new();
+    for kind in KINDS {
+        for &s in &BENCH_ASSERT_STARTS {
+            let case = common::tree::case_from(s, kind);
+            let r = run(&case);
+            let l = line(&case, &r);
+            eprintln!("{l}");
+            if !named_right_or_flagged(&case, &r) || !gap_closed(&r) {
+                bad.push(l);
+            }
+        }
+    }
+    assert!(
+        bad.is_empty(),
+        "wrong or gap not closed:\n{}",
+        bad.join("\n")
+    );
+}
+
+#[test]
+#[ignore = "benches of instruments side by side, hexapods, rotated inertia, irregular sensors (tuned on nothing): MODESCOPE_SWEEP_STARTS=1,101 cargo test --test diagnose_hidden bench_sweep -- --ignored --nocapture"]
+fn bench_sweep() {
+    let starts: Vec<u64> = std::env::var("MODESCOPE_SWEEP_STARTS")
+        .unwrap_or_else(|_| "1,101,201".into())
+        .split(',')
+        .filter_map(|s| s.trim().parse().ok())
+        .collect();
+    let (mut right, mut closed, mut n) = (0, 0, 0);
+    for kind in KINDS {
+        for &s in &starts {
+            let case = common::tree::case_from(s, kind);
+            if let Ok(dir) = std::env::var("MODESCOPE_DUMP") {
+                let stem = format!("{dir}/{}_{s}", kind.name());
+                let write = |suffix: &str, text: String| {
+                    std::fs::write(format!("{stem}_{suffix}.json"), text).unwrap()
+                };
+                write(
+                    "nominal",
+                    serde_json::to_string_pretty(&case.nominal).unwrap(),
+                );
+                write("truth", serde_json::to_string_pretty(&case.truth).unwrap());
+                write(
+                    "measured",
+                    serde_json::to_string_pretty(&case.measured).unwrap(),
+                );
+            }
+            let r = run(&case);
+            n += 1;
+            right += usize::from(named_right(&case, &r));
+            closed += usize::from(gap_closed(&r));
+            eprintln!("{}", line(&case, &r));
+        }
+    }
+    eprintln!("named right {right} of {n}, gap closed {closed} of {n}");
+}
+
+#[test]
+#[ignore = "how often noise alone is named an effect, on many seeds of both families: MODESCOPE_NULL_SEEDS=100 cargo test --release --test diagnose_hidden null_rate -- --ignored --nocapture"]
+fn null_rate() {
+    let n: u64 = std::env::var("MODESCOPE_NULL_SEEDS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(20);
+    let mut false_alarms = Vec::new();
+    for seed in 0..n {
+        for (family, case) in [
+            ("stack", common::case(20_000 + seed, Hidden::None)),
+            ("bench", common::tree::case(20_000 + seed, Hidden::None)),
+        ] {
+            let Some(case) = case else { continue };
+            let r = run(&case);
+            let margin = r
+                .candidates
+                .iter()
+                .find(|c| c.label != r.candidates[0].label)
+                .map_or(0.0, |c| c.behind);
+            if r.effect.kind.name() != "none" {
+                false_alarms.push(format!(
+                    "{family} {seed}: {} by {margin:.1}",
+                    r.candidates[0].label
+                ));
+            }
+        }
+    }
+    for l in &false_alarms {
+        eprintln!("{l}");
+    }
+    eprintln!("false alarms {} of {}", false_alarms.len(), 2 * n);
+}
+
+/// A mirror on three V-grooves pointing at its centre, each soft along its
+/// groove and given in its own axes.
+fn on_grooves() -> serde_json::Value {
+    let mut conns = Vec::new();
+    for (i, deg) in [90.0f64, 210.0, 330.0].iter().enumerate() {
+        let a = deg.to_radians();
+        conns.push(serde_json::json!({
+            "name": format!("groove_{}", i + 1), "bodies": ["mirror", "ground"],
+            "point": [0.25 * a.cos(), 0.18 * a.sin(), 0.0], "role": "mount",
+            "stiffness": {"diagonal": [2e6 + 3e5 * i as f64, 3e7, 6e7],
+                          "axes": [[a.cos(), a.sin(), 0.0], [-a.sin(), a.cos(), 0.0], [0.0, 0.0, 1.0]]}
+        }));
+    }
+    serde_json::json!({
+        "format": "modescope-model/1",
+        "bodies": [{"name": "mirror", "mass": 40.0, "com": [0.02, 0.0, 0.12],
+                    "inertia": [[0.6, 0.02, 0.0], [0.02, 0.9, 0.0], [0.0, 0.0, 1.3]]}],
+        "connections": conns
+    })
+}
+
+#[test]
+fn a_compliance_along_a_grooves_own_axes_is_found_there() {
+    let mut seen = 0;
+    for seed in 1..40u64 {
+        let Some(case) = case_on(&on_grooves(), "grooves", Rng::new(seed), Hidden::Joint) else {
+            continue;
+        };
+        let r = run(&case);
+        let l = line(&case, &r);
+        eprintln!("{l}");
+        assert!(named_right_or_tied(&case, &r) && gap_closed(&r), "{l}");
+        seen += 1;
+        if seen == 3 {
+            break;
+        }
+    }
+    assert_eq!(seen, 3, "three visible cases among the seeds");
 }

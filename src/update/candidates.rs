@@ -8,7 +8,7 @@
 //!
 //! | kind | location | θ |
 //! |---|---|---|
-//! | `joint_compliance` | connection | ln k (N/m) of a series spring along global x, y, z, or the horizontal pair (one k for x and y); in an `axial` strut, along the strut only |
+//! | `joint_compliance` | connection | ln k (N/m) of a series spring along global x, y, z, or the horizontal pair (one k for x and y); in an `axial` strut, along the strut only; a form with `axes` also along its local x, y, z and x–y pair |
 //! | `rotational_stiffness` | connection carrying no moment | ln k_bend, ln k_tors (N·m/rad), torsion about the connection's axis (and, where that is not global z, a second hypothesis about global z) |
 //! | `missing_mass` | body | ln α: mass and inertia × (1 + α), centre of mass kept |
 //! | `floor_compliance` | – | ln k_h, ln k_v (N/m) of a floor under every ground connection |
@@ -73,10 +73,20 @@ pub enum JointDirection {
     /// Along a strut (an `axial` connection), the unit direction given:
     /// any series spring in a strut only softens it along its line.
     Axial(Vector3<f64>),
+    /// Along a local axis of a form given with `axes` (rows: local x, y,
+    /// z in global coordinates): `axis` 0, 1, 2 for x, y, z, 3 for the
+    /// local x–y pair with one stiffness.
+    Local {
+        /// The form's axes, rows in global coordinates.
+        axes: Matrix3<f64>,
+        /// 0, 1, 2: local x, y, z; 3: local x and y.
+        axis: usize,
+    },
 }
 
 impl JointDirection {
-    /// The word used in names: `x`, `y`, `z`, `horizontal`, `axial`.
+    /// The word used in names: `x`, `y`, `z`, `horizontal`, `axial`,
+    /// `local x` …
     pub fn name(self) -> &'static str {
         match self {
             JointDirection::X => "x",
@@ -84,6 +94,9 @@ impl JointDirection {
             JointDirection::Z => "z",
             JointDirection::Horizontal => "horizontal",
             JointDirection::Axial(_) => "axial",
+            JointDirection::Local { axis, .. } => {
+                ["local x", "local y", "local z", "local horizontal"][axis.min(3)]
+            }
         }
     }
 
@@ -103,6 +116,16 @@ impl JointDirection {
             JointDirection::Axial(n) => {
                 let n = n.normalize();
                 vec![Vector6::new(n.x, n.y, n.z, 0.0, 0.0, 0.0)]
+            }
+            JointDirection::Local { axes, axis } => {
+                let row = |i: usize| {
+                    let n = axes.row(i).transpose().normalize();
+                    Vector6::new(n.x, n.y, n.z, 0.0, 0.0, 0.0)
+                };
+                match axis {
+                    0..=2 => vec![row(axis)],
+                    _ => vec![row(0), row(1)],
+                }
             }
         }
     }
@@ -247,6 +270,19 @@ fn springified(
     (k, size)
 }
 
+/// The `axes` of a form given in local axes other than the global ones.
+fn local_axes(form: &StiffnessForm) -> Option<Matrix3<f64>> {
+    match form {
+        StiffnessForm::Diagonal { axes: Some(r), .. }
+        | StiffnessForm::Matrix { axes: Some(r), .. }
+        | StiffnessForm::Series { axes: Some(r), .. }
+        | StiffnessForm::Parallel { axes: Some(r), .. } => {
+            ((r - Matrix3::identity()).abs().max() > 1e-9).then_some(*r)
+        }
+        _ => None,
+    }
+}
+
 /// Torsion axis of a connection: its axial direction, the local z of its
 /// axes, or global z.
 fn torsion_axes(form: &StiffnessForm) -> Matrix3<f64> {
@@ -326,7 +362,7 @@ pub fn enumerate(model: &Model, tested_floor: &Floor, rigid_factor: f64) -> Vec<
             continue;
         };
         let (base, size) = springified(&e, kt, kr, rigid_factor);
-        let directions = match &c.stiffness {
+        let mut directions = match &c.stiffness {
             StiffnessForm::Axial { direction, .. } => vec![JointDirection::Axial(*direction)],
             _ => vec![
                 JointDirection::X,
@@ -335,6 +371,21 @@ pub fn enumerate(model: &Model, tested_floor: &Floor, rigid_factor: f64) -> Vec<
                 JointDirection::Horizontal,
             ],
         };
+        // A form set in its own axes (an inclined mount, a V-groove) is as
+        // likely to hide its compliance along them.
+        if let Some(axes) = local_axes(&c.stiffness) {
+            let global = |v: Vector3<f64>| {
+                (0..3).any(|j| (v.abs() - Vector3::ith(j, 1.0)).abs().max() < 1e-9)
+            };
+            let row = |i: usize| axes.row(i).transpose().normalize();
+            // A local axis along a global one is already a candidate; so is
+            // the local x–y pair when local z is global z.
+            directions.extend(
+                (0..4)
+                    .filter(|&axis| !global(row(axis.min(2))))
+                    .map(|axis| JointDirection::Local { axes, axis }),
+            );
+        }
         for direction in directions {
             let vs = direction.vectors();
             let reference = vs

@@ -360,8 +360,9 @@ fn gap_of_eval(e: &Evaluation) -> Gap {
 const TIE_SCORE: f64 = 0.05;
 
 /// Score difference under which a runner-up of the same kind elsewhere is
-/// named in the sentence as nearly as good (posterior odds under e : 1).
-const NEAR_SCORE: f64 = 2.0;
+/// named in the sentence as nearly as good (posterior odds under 10 : 1,
+/// the usual "strong evidence" line).
+const NEAR_SCORE: f64 = 4.6;
 
 /// Builds the report: the ranking, the winner written into the model and
 /// checked there, the words.

@@ -7,6 +7,8 @@
 //! sometimes one mode missing. Seeded xorshift, no external crates.
 #![allow(dead_code)]
 
+pub mod tree;
+
 use modescope::correlate::{MeasuredFloor, RawMeasured, RawMode, RawSensor, MEASURED_FORMAT};
 use modescope::model::{self, RawModel};
 use modescope::solve;
@@ -199,7 +201,7 @@ pub fn assembly(rng: &mut Rng, n_bodies: usize) -> Value {
     json!({ "format": "modescope-model/1", "name": "generated", "bodies": bodies, "connections": conns })
 }
 
-fn raw(v: &Value) -> RawModel {
+pub fn raw(v: &Value) -> RawModel {
     model::parse_raw(&v.to_string(), "generated").expect("generated model parses")
 }
 
@@ -211,7 +213,11 @@ fn checked(r: &RawModel) -> model::Model {
 
 /// Hides one effect of `kind` in a copy of `nominal` (JSON), returning the
 /// truth and the acceptable locations.
-fn hide(nominal: &Value, kind: Hidden, rng: &mut Rng) -> Option<(Value, Vec<String>, String)> {
+pub fn hide_in(
+    nominal: &Value,
+    kind: Hidden,
+    rng: &mut Rng,
+) -> Option<(Value, Vec<String>, String)> {
     let mut t = nominal.clone();
     let m = checked(&raw(nominal));
     let conns = t["connections"].as_array_mut()?;
@@ -260,7 +266,19 @@ fn hide(nominal: &Value, kind: Hidden, rng: &mut Rng) -> Option<(Value, Vec<Stri
                 diag[i] = kj;
             }
             let old = conns[ci]["stiffness"].clone();
-            conns[ci]["stiffness"] = json!({"series": [old, {"diagonal": diag}]});
+            conns[ci]["stiffness"] = match &m.connections[ci].stiffness {
+                // A strut's compliance lies along the strut.
+                model::StiffnessForm::Axial { k, direction } => {
+                    let kj = k * rng.log_range(0.4, 1.5);
+                    json!({"series": [old, {"axial": kj, "direction": [direction.x, direction.y, direction.z]}]})
+                }
+                // In a form given in its own axes, the compliance lies
+                // along them.
+                _ => match old.get("axes") {
+                    Some(axes) => json!({"series": [old, {"diagonal": diag, "axes": axes}]}),
+                    None => json!({"series": [old, {"diagonal": diag}]}),
+                },
+            };
             let name = m.connections[ci].name.clone();
             Some((
                 t,
@@ -314,12 +332,8 @@ fn hide(nominal: &Value, kind: Hidden, rng: &mut Rng) -> Option<(Value, Vec<Stri
             let bodies = t["bodies"].as_array_mut()?;
             let old_m = bodies[b]["mass"].as_f64()?;
             bodies[b]["mass"] = json!(old_m * f);
-            let j: Vec<f64> = bodies[b]["inertia"]
-                .as_array()?
-                .iter()
-                .map(|x| x.as_f64().unwrap_or(0.0) * f)
-                .collect();
-            bodies[b]["inertia"] = json!(j);
+            let scaled = scale_numbers(&bodies[b]["inertia"], f);
+            bodies[b]["inertia"] = scaled;
             let name = m.bodies[b].name.clone();
             Some((t, vec![name.clone()], format!("mass × {f:.3} @ {name}")))
         }
@@ -435,6 +449,28 @@ pub fn measure(truth: &RawModel, rng: &mut Rng, n_modes: usize, drop_one: bool) 
     }
 }
 
+/// Whether the nominal model misses the test by clearly more than the
+/// noise (rms frequency error ≥ 1 %, or mean MAC below 0.98).
+pub fn visible(nominal: &Value, measured: &RawMeasured) -> bool {
+    let nom = checked(&raw(nominal));
+    let Ok(meas) = modescope::correlate::measured::check(measured, &nom, "generated") else {
+        return false;
+    };
+    let Ok((c, _)) = modescope::correlate::correlate(&nom, &meas) else {
+        return false;
+    };
+    c.gap.freq_rel_rms.is_some_and(|f| f >= 0.01) || c.gap.mac_mean.is_some_and(|m| m < 0.98)
+}
+
+/// Every number in a JSON value (a list or a list of lists) times `f`.
+fn scale_numbers(v: &Value, f: f64) -> Value {
+    match v {
+        Value::Array(a) => Value::Array(a.iter().map(|x| scale_numbers(x, f)).collect()),
+        Value::Number(n) => json!(n.as_f64().unwrap_or(0.0) * f),
+        other => other.clone(),
+    }
+}
+
 /// A full case; `None` when this seed cannot hide this kind (retry with
 /// another seed).
 pub fn case(seed: u64, kind: Hidden) -> Option<Case> {
@@ -451,7 +487,7 @@ pub fn case(seed: u64, kind: Hidden) -> Option<Case> {
 
 /// A case on a given nominal model (JSON), e.g. one of the examples.
 pub fn case_on(nominal: &Value, label: &str, mut rng: Rng, kind: Hidden) -> Option<Case> {
-    let (truth, locations, what) = hide(nominal, kind, &mut rng)?;
+    let (truth, locations, what) = hide_in(nominal, kind, &mut rng)?;
     let truth = raw(&truth);
     // Some hidden changes do not make a valid model of every assembly (a
     // compliant floor under exact ground constraints); such a case is skipped.
@@ -463,15 +499,8 @@ pub fn case_on(nominal: &Value, label: &str, mut rng: Rng, kind: Hidden) -> Opti
     // the test by clearly more than the noise (rms frequency error ≥ 1 %,
     // or mean MAC below 0.98). This is a property of the case, checked on
     // the nominal model alone, never on what diagnose answers.
-    if kind != Hidden::None {
-        let nom = checked(&raw(nominal));
-        let meas = modescope::correlate::measured::check(&measured, &nom, "generated").ok()?;
-        let (c, _) = modescope::correlate::correlate(&nom, &meas).ok()?;
-        let visible = c.gap.freq_rel_rms.is_some_and(|f| f >= 0.01)
-            || c.gap.mac_mean.is_some_and(|m| m < 0.98);
-        if !visible {
-            return None;
-        }
+    if kind != Hidden::None && !visible(nominal, &measured) {
+        return None;
     }
     Some(Case {
         nominal: raw(nominal),

@@ -629,6 +629,38 @@ fn export_then_import_on_the_command_line() {
     let m = dmm();
     let measured = correlate::load(Path::new(&meas), &m).expect("measured file");
     assert_perfect(&m, &measured, measured.modes.len());
+    // `correlate` and `diagnose` take the UFF file and its map directly.
+    let out = run_ok(
+        bin()
+            .arg("correlate")
+            .arg(&model_path)
+            .arg(&u)
+            .arg("--map")
+            .arg(&map)
+            .arg("--json"),
+    );
+    let v: serde_json::Value = serde_json::from_str(&out).expect("correlate json");
+    assert!(
+        v["gap"]["freq_rel_rms"].as_f64().expect("gap") < 1e-6,
+        "{out}"
+    );
+    let updated = dir.path().join("updated.json");
+    let out = run_ok(
+        bin()
+            .arg("diagnose")
+            .arg(&model_path)
+            .arg(&u)
+            .arg("--map")
+            .arg(&map)
+            .arg("--out")
+            .arg(&updated)
+            .arg("--json"),
+    );
+    let v: serde_json::Value = serde_json::from_str(&out).expect("diagnose json");
+    assert_eq!(
+        v["effect"]["kind"], "none",
+        "its own modes lack nothing: {out}"
+    );
     // Without the map, the refusal names nodes and exits non-zero.
     let far = bin()
         .arg("import-uff")

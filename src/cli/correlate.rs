@@ -14,8 +14,14 @@ use crate::model;
 pub struct CorrelateArgs {
     /// The model file (`modescope-model/1`).
     pub model: PathBuf,
-    /// The measured modal data (`modescope-measured/1`).
+    /// The measured modal data (`modescope-measured/1`), or a test file in
+    /// the Universal File Format (`.uff`, `.unv`, `.uf`) whose nodes are placed on
+    /// the model's bodies.
     pub measured: PathBuf,
+    /// With a `.uff` test: a node map (`modescope-nodemap/1`) naming the
+    /// body of nodes that cannot be placed automatically.
+    #[arg(long, value_name = "MAP.json")]
+    pub map: Option<PathBuf>,
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -34,8 +40,13 @@ pub fn run(args: &CorrelateArgs) -> anyhow::Result<()> {
     // A `.uff` test file is accepted in place of measured JSON: its nodes
     // are placed on the model's bodies (report on stderr, so `--json`
     // stays clean).
+    let map = args
+        .map
+        .as_deref()
+        .map(crate::testgeom::nodemap::load)
+        .transpose()?;
     let (measured, placement) =
-        crate::testgeom::load_measured(&args.measured, &loaded.model, None)?;
+        crate::testgeom::load_measured(&args.measured, &loaded.model, map.as_ref())?;
     if let Some(r) = &placement {
         eprint!("{}", r.table(&loaded.model));
     }

@@ -231,10 +231,20 @@ pub fn measure(
     rng: &mut Rng,
     n_modes: usize,
     drop_one: bool,
-    freq_noise: f64,
-    shape_noise: f64,
+    (freq_noise, shape_noise): (f64, f64),
+    floor: MeasuredFloor,
 ) -> RawMeasured {
-    let m = model::validate(truth, "truth").expect("truth valid").0;
+    // The test article as it stood: hung free, or with its isolators
+    // bolted down, overrides the model's floor.
+    let mut as_tested = truth.clone();
+    if floor != MeasuredFloor::AsModeled {
+        as_tested.floor = Some(model::RawFloor {
+            condition: floor.name().into(),
+            stiffness: None,
+            extra: Map::new(),
+        });
+    }
+    let m = model::validate(&as_tested, "truth").expect("truth valid").0;
     let modes = solve::solve(&m).expect("truth solves");
     let mut sensors = Vec::new();
     for b in &m.bodies {
@@ -315,7 +325,7 @@ pub fn measure(
     RawMeasured {
         format: MEASURED_FORMAT.into(),
         name: Some("bench test".into()),
-        floor_condition: Some(MeasuredFloor::AsModeled.name().into()),
+        floor_condition: Some(floor.name().into()),
         sensors,
         modes,
         extra: Map::new(),
@@ -334,7 +344,21 @@ pub fn case(seed: u64, kind: Hidden) -> Option<super::Case> {
     let drop = rng.uniform() < 0.3;
     let freq_noise = rng.range(0.002, 0.004);
     let shape_noise = rng.range(0.02, 0.05);
-    let measured = measure(&truth, &mut rng, n_modes, drop, freq_noise, shape_noise);
+    // Most tests stand as in service; some hang free or are bolted down
+    // (never for a floor compliance, which such a test cannot show).
+    let floor = match (kind, rng.index(7)) {
+        (Hidden::Floor, _) | (_, 0..=4) => MeasuredFloor::AsModeled,
+        (_, 5) => MeasuredFloor::Free,
+        _ => MeasuredFloor::Bolted,
+    };
+    let measured = measure(
+        &truth,
+        &mut rng,
+        n_modes,
+        drop,
+        (freq_noise, shape_noise),
+        floor,
+    );
     if kind != Hidden::None && !super::visible(&nominal, &measured) {
         return None;
     }
@@ -346,7 +370,8 @@ pub fn case(seed: u64, kind: Hidden) -> Option<super::Case> {
         kind,
         locations,
         what: format!(
-            "bench seed {seed}, {} sensors, noise {:.2} %/{:.1} %, {n_modes} modes{}: {what}",
+            "bench seed {seed}, {} test, {} sensors, noise {:.2} %/{:.1} %, {n_modes} modes{}: {what}",
+            floor.name(),
             n_sensors,
             100.0 * freq_noise,
             100.0 * shape_noise,

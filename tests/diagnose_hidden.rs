@@ -358,3 +358,65 @@ fn a_compliance_along_a_grooves_own_axes_is_found_there() {
     }
     assert_eq!(seen, 3, "three visible cases among the seeds");
 }
+
+#[test]
+#[ignore = "two effects hidden at once, --iterate asked to find both: cargo test --release --test diagnose_hidden two_effects -- --ignored --nocapture"]
+fn two_effects_sweep() {
+    let pairs = [
+        (Hidden::Mass, Hidden::Joint),
+        (Hidden::Floor, Hidden::Mass),
+        (Hidden::Joint, Hidden::Rotational),
+        (Hidden::Load, Hidden::Mass),
+        (Hidden::Rotational, Hidden::Floor),
+    ];
+    let (mut both, mut n) = (0, 0);
+    for (a, b) in pairs {
+        for start in [1u64, 101, 201] {
+            let Some((case, second, loc2)) =
+                (start..start + 100).find_map(|s| common::tree::two_effect_case(s, a, b))
+            else {
+                continue;
+            };
+            let nominal = model::validate(&case.nominal, "nominal").unwrap().0;
+            let meas = measured::check(&case.measured, &nominal, "measured").unwrap();
+            let steps = update::diagnose_iterate(
+                &case.nominal,
+                &meas,
+                &DiagnoseOptions::default(),
+                &mut |_| {},
+                &|| false,
+            )
+            .unwrap();
+            let found = |kind: Hidden, locs: &[String]| {
+                steps.iter().any(|r| {
+                    r.effect.kind.name() == kind.name()
+                        && (locs.is_empty()
+                            || r.effect.location.as_ref().is_some_and(|l| locs.contains(l))
+                            || r.effect.equivalent.iter().any(|l| locs.contains(l)))
+                })
+            };
+            let ok = found(a, &case.locations) && found(second, &loc2);
+            n += 1;
+            both += usize::from(ok);
+            let story: Vec<String> = steps
+                .iter()
+                .map(|r| {
+                    format!(
+                        "{} @ {} -> {:.2} %",
+                        r.effect.kind.name(),
+                        r.effect.location.clone().unwrap_or_default(),
+                        100.0 * r.gap_after.freq_rel_rms.unwrap_or(f64::NAN)
+                    )
+                })
+                .collect();
+            eprintln!(
+                "{} [{}] gap {:.2} %: {}",
+                if ok { "both " } else { "MISS " },
+                case.what,
+                100.0 * steps[0].gap_before.freq_rel_rms.unwrap_or(f64::NAN),
+                story.join(" | ")
+            );
+        }
+    }
+    eprintln!("both found in {both} of {n}");
+}

@@ -386,3 +386,44 @@ pub fn case_from(start: u64, kind: Hidden) -> super::Case {
         .find_map(|s| case(s, kind))
         .expect("some seed hides the effect")
 }
+
+/// A bench with two effects hidden at once (`first`, then `second` on top
+/// of it), as a real structure misses more than one thing; `None` when the
+/// seed cannot hide both visibly. Returns the case (its `kind` and
+/// `locations` are those of `first`) and the second effect's kind and
+/// locations.
+pub fn two_effect_case(
+    seed: u64,
+    first: Hidden,
+    second: Hidden,
+) -> Option<(super::Case, Hidden, Vec<String>)> {
+    let mut rng = Rng::new(seed ^ 0x7E0_E77EC7);
+    let nominal = bench(&mut rng);
+    let (one, loc1, what1) = hide_in(&nominal, first, &mut rng)?;
+    let (two, loc2, what2) = hide_in(&one, second, &mut rng)?;
+    let truth = super::raw(&two);
+    model::validate(&truth, "truth").ok()?;
+    let measured = measure(
+        &truth,
+        &mut rng,
+        10,
+        false,
+        (0.003, 0.03),
+        MeasuredFloor::AsModeled,
+    );
+    if !super::visible(&nominal, &measured) || !super::visible(&one, &measured) {
+        return None;
+    }
+    Some((
+        super::Case {
+            nominal: super::raw(&nominal),
+            truth,
+            measured,
+            kind: first,
+            locations: loc1,
+            what: format!("bench seed {seed}: {what1}; then {what2}"),
+        },
+        second,
+        loc2,
+    ))
+}

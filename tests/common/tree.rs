@@ -224,6 +224,11 @@ pub fn bench(rng: &mut Rng) -> Value {
     json!({ "format": "modescope-model/1", "name": "bench", "bodies": bodies, "connections": conns })
 }
 
+/// `MODESCOPE_VERTICAL_ONLY=1`: every sensor measures z only.
+fn vertical_only() -> bool {
+    std::env::var("MODESCOPE_VERTICAL_ONLY").is_ok_and(|v| v == "1")
+}
+
 /// A test of `truth` with a less regular sensor set and noise `shape_noise`
 /// (fraction of a shape's rms) and `freq_noise`.
 pub fn measure(
@@ -257,7 +262,11 @@ pub fn measure(
             ];
             // The first point of a body is always triaxial so that every
             // body is seen in all directions somewhere.
-            let axes: &[usize] = match if pt == 0 { 0 } else { rng.index(4) } {
+            let draw = if pt == 0 { 0 } else { rng.index(4) };
+            let axes: &[usize] = match draw {
+                // A survey with vertical accelerometers only (a common
+                // table test), asked for by the environment.
+                _ if vertical_only() => &[2],
                 0 | 1 => &[0, 1, 2],
                 2 => &[0, 2],
                 _ => &[2],

@@ -189,3 +189,43 @@ fn cancellation_and_progress_reach_the_caller() {
     let last = seen.last().unwrap();
     assert!(last.index < last.of, "stopped before the end: {last:?}");
 }
+
+#[test]
+fn correlate_warns_when_the_sensors_see_two_modes_alike() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/two_body.json");
+    // Two vertical sensors on one body: every rocking-free mode looks the
+    // same there, so modes 1 and 2 (same pattern) cannot be told apart.
+    let measured = serde_json::json!({
+        "format": "modescope-measured/1",
+        "sensors": [
+            {"name": "1Z", "body": "upper_assembly", "point": [0.2, 0.0, 1.0], "direction": [0, 0, 1]},
+            {"name": "2Z", "body": "upper_assembly", "point": [-0.2, 0.0, 1.0], "direction": [0, 0, 1]}
+        ],
+        "modes": [
+            {"frequency_hz": 5.0, "shape": [1.0, 1.0]},
+            {"frequency_hz": 9.0, "shape": [-2.0, -2.1]},
+            {"frequency_hz": 14.0, "shape": [1.0, -1.0]}
+        ]
+    });
+    let path = dir.path().join("few_sensors.json");
+    std::fs::write(&path, measured.to_string()).unwrap();
+    let out = bin()
+        .arg("correlate")
+        .arg(&model)
+        .arg(&path)
+        .arg("--json")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("measured modes 1 and 2") && stderr.contains("look alike"),
+        "{stderr}"
+    );
+    assert!(
+        !stderr.contains("1 and 3") && !stderr.contains("2 and 3"),
+        "{stderr}"
+    );
+    // The JSON on stdout stays clean.
+    let _: Value = serde_json::from_slice(&out.stdout).expect("json on stdout");
+}

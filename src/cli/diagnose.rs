@@ -84,6 +84,11 @@ pub fn run(args: &DiagnoseArgs) -> anyhow::Result<()> {
     if let Some(r) = &placement {
         eprint!("{}", r.table(&loaded.model));
     }
+    if let Some(w) = crate::correlate::mac::alike_warning(
+        &crate::correlate::mac::alike_measured_modes(&measured),
+    ) {
+        eprintln!("warning: {}: {w}", args.measured.display());
+    }
     let options = DiagnoseOptions {
         noise: Noise {
             frequency: args.freq_noise / 100.0,

@@ -75,6 +75,14 @@ pub fn test_panel_ui(ui: &mut Ui, state: &mut AppState) {
         ))
         .small(),
     );
+    let alike = crate::correlate::mac::alike_measured_modes(&c.measured);
+    if let Some(w) = crate::correlate::mac::alike_warning(&alike) {
+        ui.label(
+            RichText::new(w)
+                .small()
+                .color(Color32::from_rgb(170, 90, 0)),
+        );
+    }
     let Some(m) = state.measurement.as_mut() else {
         return;
     };

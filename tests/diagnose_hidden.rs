@@ -81,6 +81,16 @@ fn gap_closed(r: &DiagnoseReport) -> bool {
         && r.gap_after.unpaired <= r.gap_before.unpaired
 }
 
+/// The seed starts of a sweep: `MODESCOPE_SWEEP_STARTS` (comma
+/// separated), else `default`.
+fn sweep_starts(default: &str) -> Vec<u64> {
+    std::env::var("MODESCOPE_SWEEP_STARTS")
+        .unwrap_or_else(|_| default.into())
+        .split(',')
+        .filter_map(|s| s.trim().parse().ok())
+        .collect()
+}
+
 fn sweep(starts: &[u64]) -> Vec<(bool, bool, String)> {
     let mut out = Vec::new();
     for kind in KINDS {
@@ -131,11 +141,7 @@ fn tune_report() {
 #[test]
 #[ignore = "a wider sweep on fresh seeds: MODESCOPE_SWEEP_STARTS=9001,9101,... cargo test --test diagnose_hidden wide_sweep -- --ignored --nocapture"]
 fn wide_sweep() {
-    let starts: Vec<u64> = std::env::var("MODESCOPE_SWEEP_STARTS")
-        .unwrap_or_else(|_| "9001,9103,9209".into())
-        .split(',')
-        .filter_map(|s| s.trim().parse().ok())
-        .collect();
+    let starts = sweep_starts("9001,9103,9209");
     let results = sweep(&starts);
     for (_, _, l) in &results {
         eprintln!("{l}");
@@ -251,11 +257,7 @@ fn diagnose_names_hidden_kinds_on_benches_of_instruments() {
 #[test]
 #[ignore = "benches of instruments side by side, hexapods, rotated inertia, irregular sensors (tuned on nothing): MODESCOPE_SWEEP_STARTS=1,101 cargo test --test diagnose_hidden bench_sweep -- --ignored --nocapture"]
 fn bench_sweep() {
-    let starts: Vec<u64> = std::env::var("MODESCOPE_SWEEP_STARTS")
-        .unwrap_or_else(|_| "1,101,201".into())
-        .split(',')
-        .filter_map(|s| s.trim().parse().ok())
-        .collect();
+    let starts = sweep_starts("1,101,201");
     let (mut right, mut closed, mut n) = (0, 0, 0);
     for kind in KINDS {
         for &s in &starts {

@@ -50,9 +50,7 @@ pub fn run(args: &CorrelateArgs) -> anyhow::Result<()> {
     if let Some(r) = &placement {
         eprint!("{}", r.table(&loaded.model));
     }
-    if let Some(w) = crate::correlate::mac::alike_warning(
-        &crate::correlate::mac::alike_measured_modes(&measured),
-    ) {
+    if let Some(w) = crate::correlate::mac::alike_warning_for(&measured) {
         eprintln!("warning: {}: {w}", args.measured.display());
     }
     let (corr, _) = correlate::correlate(&loaded.model, &measured).with_context(|| {

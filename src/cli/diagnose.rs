@@ -84,9 +84,7 @@ pub fn run(args: &DiagnoseArgs) -> anyhow::Result<()> {
     if let Some(r) = &placement {
         eprint!("{}", r.table(&loaded.model));
     }
-    if let Some(w) = crate::correlate::mac::alike_warning(
-        &crate::correlate::mac::alike_measured_modes(&measured),
-    ) {
+    if let Some(w) = crate::correlate::mac::alike_warning_for(&measured) {
         eprintln!("warning: {}: {w}", args.measured.display());
     }
     let options = DiagnoseOptions {

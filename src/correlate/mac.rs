@@ -94,6 +94,12 @@ pub fn alike_measured_modes(measured: &super::Measured) -> Vec<AlikeModes> {
     out
 }
 
+/// The warning for the alike modes of `measured`, or `None` when its
+/// sensors tell every pair of modes apart.
+pub fn alike_warning_for(measured: &super::Measured) -> Option<String> {
+    alike_warning(&alike_measured_modes(measured))
+}
+
 /// The warning printed for alike modes, or `None` when there are none.
 pub fn alike_warning(alike: &[AlikeModes]) -> Option<String> {
     if alike.is_empty() {

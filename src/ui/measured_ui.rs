@@ -75,8 +75,7 @@ pub fn test_panel_ui(ui: &mut Ui, state: &mut AppState) {
         ))
         .small(),
     );
-    let alike = crate::correlate::mac::alike_measured_modes(&c.measured);
-    if let Some(w) = crate::correlate::mac::alike_warning(&alike) {
+    if let Some(w) = &c.alike_modes {
         ui.label(
             RichText::new(w)
                 .small()

@@ -270,15 +270,18 @@ fn springified(
     (k, size)
 }
 
+/// Whether axes (rows in global coordinates) are the global ones.
+fn is_global(axes: &Matrix3<f64>) -> bool {
+    (axes - Matrix3::identity()).abs().max() <= 1e-9
+}
+
 /// The `axes` of a form given in local axes other than the global ones.
 fn local_axes(form: &StiffnessForm) -> Option<Matrix3<f64>> {
     match form {
         StiffnessForm::Diagonal { axes: Some(r), .. }
         | StiffnessForm::Matrix { axes: Some(r), .. }
         | StiffnessForm::Series { axes: Some(r), .. }
-        | StiffnessForm::Parallel { axes: Some(r), .. } => {
-            ((r - Matrix3::identity()).abs().max() > 1e-9).then_some(*r)
-        }
+        | StiffnessForm::Parallel { axes: Some(r), .. } => (!is_global(r)).then_some(*r),
         _ => None,
     }
 }
@@ -288,11 +291,7 @@ fn local_axes(form: &StiffnessForm) -> Option<Matrix3<f64>> {
 fn torsion_axes(form: &StiffnessForm) -> Matrix3<f64> {
     let t = match form {
         StiffnessForm::Axial { direction, .. } => direction.normalize(),
-        StiffnessForm::Diagonal { axes: Some(r), .. }
-        | StiffnessForm::Matrix { axes: Some(r), .. }
-        | StiffnessForm::Series { axes: Some(r), .. }
-        | StiffnessForm::Parallel { axes: Some(r), .. } => r.row(2).transpose().normalize(),
-        _ => Vector3::z(),
+        _ => local_axes(form).map_or(Vector3::z(), |r| r.row(2).transpose().normalize()),
     };
     let helper = if t.x.abs() < 0.9 {
         Vector3::x()
@@ -417,7 +416,7 @@ pub fn enumerate(model: &Model, tested_floor: &Floor, rigid_factor: f64) -> Vec<
             // machine as to the strut.
             let own = torsion_axes(&c.stiffness);
             let mut options = vec![(own, "")];
-            if (own - Matrix3::identity()).abs().max() > 1e-9 {
+            if !is_global(&own) {
                 options.push((Matrix3::identity(), " global axes"));
             }
             let pair = ordered(c.body_a, c.body_b);

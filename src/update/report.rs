@@ -428,15 +428,23 @@ pub(super) fn build(inp: &Inputs<'_>) -> Result<DiagnoseReport, UpdateError> {
                 &before.gap,
                 &fitted_gap,
             );
-            // Same kind elsewhere, as good to within a few hundredths of a
-            // score unit (posterior odds within a few %): a mirror-image
-            // location the test cannot tell from the winner.
-            let ties: Vec<String> = ranked
+            // The same kind at other locations, by how far behind: within a
+            // few hundredths of a score unit (posterior odds within a few %)
+            // a mirror image the test cannot tell from the winner; within
+            // NEAR_SCORE close enough that the designer should check.
+            let elsewhere: Vec<(&str, f64)> = ranked
                 .iter()
                 .skip(1)
-                .filter(|r| r.kind == c.kind && r.behind < TIE_SCORE)
-                .filter_map(|r| r.location.clone())
-                .filter(|l| Some(l) != c.location.as_ref() && !c.equivalent.contains(l))
+                .filter(|r| r.kind == c.kind && r.behind < NEAR_SCORE)
+                .filter_map(|r| Some((r.location.as_deref()?, r.behind)))
+                .filter(|(l, _)| {
+                    Some(*l) != c.location.as_deref() && !c.equivalent.iter().any(|e| e == l)
+                })
+                .collect();
+            let ties: Vec<String> = elsewhere
+                .iter()
+                .filter(|(_, behind)| *behind < TIE_SCORE)
+                .map(|(l, _)| l.to_string())
                 .collect();
             if !ties.is_empty() {
                 let list: Vec<String> = ties.iter().map(|l| format!("`{l}`")).collect();
@@ -445,23 +453,14 @@ pub(super) fn build(inp: &Inputs<'_>) -> Result<DiagnoseReport, UpdateError> {
                     list.join(", ")
                 );
             }
-            // Close but not tied: say so, so that the designer checks the
-            // location before trusting it.
-            let near: Vec<String> = ranked
+            let near: Vec<String> = elsewhere
                 .iter()
-                .skip(1)
-                .filter(|r| r.kind == c.kind && (TIE_SCORE..NEAR_SCORE).contains(&r.behind))
-                .filter(|r| {
-                    r.location.as_ref().is_some_and(|l| {
-                        Some(l) != c.location.as_ref() && !c.equivalent.contains(l)
-                    })
-                })
+                .filter(|(_, behind)| *behind >= TIE_SCORE)
                 .take(3)
-                .map(|r| {
+                .map(|(l, behind)| {
                     format!(
-                        "`{}` (odds only {:.1} : 1 against it)",
-                        r.location.as_deref().unwrap_or("?"),
-                        (0.5 * r.behind).exp()
+                        "`{l}` (odds only {:.1} : 1 against it)",
+                        (0.5 * behind).exp()
                     )
                 })
                 .collect();

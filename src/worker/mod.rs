@@ -89,6 +89,10 @@ pub struct Correlated {
     /// [`Solved::modes`] when the test kept the model's floor); pair model
     /// indices point into this set.
     pub tested: Arc<ModeSet>,
+    /// The warning when measured modes look alike at the sensors
+    /// ([`correlate::mac::alike_warning_for`]), computed here once rather
+    /// than by the panel every frame.
+    pub alike_modes: Option<String>,
 }
 
 /// A checked and solved model.
@@ -413,6 +417,7 @@ pub fn correlate_with(
         (c, Arc::new(m))
     };
     Ok(Correlated {
+        alike_modes: correlate::mac::alike_warning_for(&measured),
         measured: Arc::new(measured),
         correlation,
         tested,

@@ -8,11 +8,13 @@ pub mod eigen;
 mod error;
 pub mod lanczos;
 mod modes;
+mod ordering;
 pub mod partial;
 pub mod reduce;
 pub mod shifted;
 pub mod sparse_assembly;
 mod statics;
+mod symmetric_build;
 pub mod track;
 
 pub use error::SolveError;

@@ -116,7 +116,6 @@ pub fn solve_warm(
             );
             return dense_selected(model, selection, &why);
         }
-        Err(SparseAssemblyError::Storage(_)) => return Err(SolveError::Eigen),
     };
     sparse_selected(model, &sys, selection, warm)
 }
@@ -146,7 +145,7 @@ fn sparse_selected(
     if n == 0 {
         return Err(SolveError::NoFreedom);
     }
-    let pencil = Pencil::new(&sys.stiffness, &sys.mass);
+    let pencil = Pencil::of_system(sys);
     let reuse = match (&warm.pencil, &warm.symbolic) {
         (Some(p), Some(s)) if p.same_pattern(&pencil) => Some(Arc::clone(s)),
         _ => None,
@@ -542,7 +541,7 @@ fn exact_rigid_modes(model: &Model, sys: &SparseSystem) -> Vec<EigenPair> {
 /// The shifted factor is rebuilt for every solve; exposed for benchmarks
 /// of the kernel alone.
 pub fn kernel_factor(sys: &SparseSystem, sigma: f64) -> Result<ShiftedFactor, SolveError> {
-    let pencil = Pencil::new(&sys.stiffness, &sys.mass);
+    let pencil = Pencil::of_system(sys);
     let symbolic = pencil.analyse()?;
     pencil.factor_llt(&symbolic, sigma)
 }

@@ -19,7 +19,10 @@ use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMat, SparseColMatRef, SymbolicSparseColMat};
 use faer::{Conj, MatMut, Side};
 
+use super::ordering::grouped_amd;
+use super::sparse_assembly::SparseSystem;
 use super::SolveError;
+use faer::perm::PermRef;
 
 /// `K` and `M` on the union of their patterns (full symmetric storage).
 #[derive(Debug, Clone)]
@@ -29,6 +32,9 @@ pub struct Pencil {
     row_idx: Vec<usize>,
     k: Vec<f64>,
     m: Vec<f64>,
+    /// The body of each coordinate and the body count, when known: the
+    /// ordering then keeps a body's coordinates together.
+    groups: Option<(Vec<usize>, usize)>,
 }
 
 impl Pencil {
@@ -66,7 +72,16 @@ impl Pencil {
             row_idx,
             k: kv,
             m: mv,
+            groups: None,
         }
+    }
+
+    /// The pencil of an assembled system, ordered body by body.
+    pub fn of_system(sys: &SparseSystem) -> Pencil {
+        let mut pencil = Pencil::new(&sys.stiffness, &sys.mass);
+        let group_of: Vec<usize> = sys.reduced_to_full.iter().map(|&i| i / 6).collect();
+        pencil.groups = Some((group_of, sys.full_dof / 6));
+        pencil
     }
 
     /// Order of the matrices.
@@ -101,20 +116,27 @@ impl Pencil {
 
     /// Fill-reducing ordering and supernodes of the pattern (supernodal
     /// forced, so that the `LDLᵀ` pivots can be read for the Sturm count).
+    /// Minimum degree on the bodies when they are known, else on the
+    /// coordinates.
     pub fn analyse(&self) -> Result<Arc<SymbolicCholesky<usize>>, SolveError> {
         let pattern = self.symbolic_pattern();
         let params = CholeskySymbolicParams {
             supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
             ..Default::default()
         };
-        factorize_symbolic_cholesky(
-            pattern.as_ref(),
-            Side::Lower,
-            SymmetricOrdering::Amd,
-            params,
-        )
-        .map(Arc::new)
-        .map_err(|_| SolveError::Eigen)
+        let grouped = self
+            .groups
+            .as_ref()
+            .and_then(|(of, count)| grouped_amd(pattern.as_ref(), of, *count));
+        let ordering = match &grouped {
+            Some((forward, inverse)) => {
+                SymmetricOrdering::Custom(PermRef::new_checked(forward, inverse, self.n))
+            }
+            None => SymmetricOrdering::Amd,
+        };
+        factorize_symbolic_cholesky(pattern.as_ref(), Side::Lower, ordering, params)
+            .map(Arc::new)
+            .map_err(|_| SolveError::Eigen)
     }
 
     /// `LLᵀ` of `K − σ M`; fails when the shifted matrix is not positive
@@ -219,8 +241,20 @@ pub struct ShiftedFactor {
 impl ShiftedFactor {
     /// Overwrites `rhs` with `(K − σ M)⁻¹ rhs`, all columns at once.
     pub fn solve_in_place(&self, rhs: MatMut<'_, f64>) -> Result<(), SolveError> {
-        // Sequential: the supernodal solve's tasks are small, and threads
-        // cost more in hand-offs than they gain (measured on two cores).
+        // The supernodal solve's own tasks are small, and threads inside
+        // it cost more in hand-offs than they gain (measured on two
+        // cores); a wide block on a large factor is split in two halves
+        // solved side by side instead.
+        let b = rhs.ncols();
+        if b >= 4 && self.values.len() >= 1 << 20 && rayon::current_num_threads() > 1 {
+            let (left, right) = rhs.split_at_col_mut(b / 2);
+            let (l, r) = rayon::join(|| self.solve_seq(left), || self.solve_seq(right));
+            return l.and(r);
+        }
+        self.solve_seq(rhs)
+    }
+
+    fn solve_seq(&self, rhs: MatMut<'_, f64>) -> Result<(), SolveError> {
         let par = faer::Par::Seq;
         let mut buf = MemBuffer::try_new(
             self.symbolic

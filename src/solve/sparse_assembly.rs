@@ -11,10 +11,11 @@
 //! bodies) leave no coordinate to eliminate; those models take the dense
 //! path.
 
-use faer::sparse::{SparseColMat, Triplet};
+use faer::sparse::SparseColMat;
 use nalgebra::DMatrix;
 
 use super::assembly::{active_connections, body_mass, ActiveConnection};
+use super::symmetric_build::BodyBlocks;
 use crate::model::{Model, RigidKind};
 
 /// Why the sparse path cannot take a model.
@@ -25,8 +26,6 @@ pub enum SparseAssemblyError {
     /// The exact constraints are redundant or circular: no coordinate is
     /// left to eliminate for the connection with this model index.
     Redundant(usize),
-    /// The sparse matrix could not be built (out of memory).
-    Storage(String),
 }
 
 /// `K_r` and `M_r` on the coordinates left after elimination, and the map
@@ -93,25 +92,21 @@ pub fn assemble_sparse(model: &Model) -> Result<SparseSystem, SparseAssemblyErro
     let reduced_to_full: Vec<usize> = (0..full_dof).filter(|&i| ties[i].is_none()).collect();
     let n = reduced_to_full.len();
 
-    let mut k_entries = Vec::new();
+    let mut k_blocks = BodyBlocks::default();
     for conn in &connections {
         for (ba, sa, ga) in &conn.sides {
             let left = ga.transpose() * conn.stiffness.k * *sa;
             for (bb, sb, gb) in &conn.sides {
-                let block = left * gb * *sb;
-                push_block(&mut k_entries, &expansion, 6 * ba, 6 * bb, |i, j| {
-                    block[(i, j)]
-                });
+                k_blocks.add(*ba, *bb, &(left * gb * *sb));
             }
         }
     }
-    let mut m_entries = Vec::new();
+    let mut m_blocks = BodyBlocks::default();
     for (b, body) in model.bodies.iter().enumerate() {
-        let mb = body_mass(body.mass_kg, &body.inertia);
-        push_block(&mut m_entries, &expansion, 6 * b, 6 * b, |i, j| mb[(i, j)]);
+        m_blocks.add(b, b, &body_mass(body.mass_kg, &body.inertia));
     }
-    let stiffness = symmetric_from_triplets(n, &k_entries)?;
-    let mass = symmetric_from_triplets(n, &m_entries)?;
+    let stiffness = k_blocks.reduce(n, &expansion);
+    let mass = m_blocks.reduce(n, &expansion);
     Ok(SparseSystem {
         full_dof,
         stiffness,
@@ -238,45 +233,6 @@ fn expand_one(
     out[i] = row;
     state[i] = 2;
     Ok(())
-}
-
-/// Adds `Tᵀ B T` of a 6×6 block `B` at model rows `r0..r0+6`, columns
-/// `c0..c0+6`.
-fn push_block(
-    entries: &mut Vec<Triplet<usize, usize, f64>>,
-    expansion: &[Vec<(usize, f64)>],
-    r0: usize,
-    c0: usize,
-    block: impl Fn(usize, usize) -> f64,
-) {
-    for i in 0..6 {
-        for j in 0..6 {
-            let v = block(i, j);
-            if v == 0.0 {
-                continue;
-            }
-            for &(p, a) in &expansion[r0 + i] {
-                for &(q, b) in &expansion[c0 + j] {
-                    entries.push(Triplet::new(p, q, a * v * b));
-                }
-            }
-        }
-    }
-}
-
-/// A symmetric matrix from entries (duplicates summed), symmetrised
-/// against rounding in the block products: `(A + Aᵀ)/2`.
-fn symmetric_from_triplets(
-    n: usize,
-    entries: &[Triplet<usize, usize, f64>],
-) -> Result<SparseColMat<usize, f64>, SparseAssemblyError> {
-    let mut both = Vec::with_capacity(2 * entries.len());
-    for e in entries {
-        both.push(Triplet::new(e.row, e.col, 0.5 * e.val));
-        both.push(Triplet::new(e.col, e.row, 0.5 * e.val));
-    }
-    SparseColMat::try_new_from_triplets(n, n, &both)
-        .map_err(|e| SparseAssemblyError::Storage(format!("{e:?}")))
 }
 
 /// `y = A x` for a sparse matrix in full storage.

@@ -137,7 +137,7 @@ fn sparse_static_solution(model: &Model) -> Result<Option<StaticSolution>, Solve
     if sys.floating {
         return Err(mechanism(model, &Mat::zeros(0, 0)));
     }
-    let pencil = Pencil::new(&sys.stiffness, &sys.mass);
+    let pencil = Pencil::of_system(&sys);
     let symbolic = pencil.analyse()?;
     // A motion with (next to) no stiffness is an eigenvalue below a tiny
     // shift, where no LLᵀ exists: the dense path's pivot test, sparsely.

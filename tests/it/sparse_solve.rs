@@ -134,3 +134,38 @@ fn automatic_choice_is_dense_for_small_models_and_reported() {
     let set = solve_selected(&large, Selection::Lowest(5), SolverChoice::Auto).unwrap();
     assert_eq!(set.solver.method, "sparse");
 }
+
+/// The reduced K and M are symmetric bit for bit (only their lower
+/// triangle is ever summed), with ties eliminated as well, and equal the
+/// dense assembly's K where no coordinate is tied.
+#[test]
+fn sparse_matrices_are_exactly_symmetric_and_match_the_dense_assembly() {
+    use modescope::solve::assembly::assemble;
+    use modescope::solve::sparse_assembly::assemble_sparse;
+    let mut tied = lattice(4, 3, true);
+    tied.connections[0].stiffness = StiffnessForm::Rigid(RigidKind::All);
+    for model in [lattice(4, 3, true), tied] {
+        let sys = assemble_sparse(&model).unwrap();
+        for a in [&sys.stiffness, &sys.mass] {
+            let dense = a.to_dense();
+            for i in 0..dense.nrows() {
+                for j in 0..i {
+                    assert_eq!(dense[(i, j)].to_bits(), dense[(j, i)].to_bits());
+                }
+            }
+        }
+    }
+    let model = lattice(4, 3, true);
+    let sys = assemble_sparse(&model).unwrap();
+    let dense = assemble(&model).unwrap();
+    let sparse_k = sys.stiffness.to_dense();
+    let scale = (0..sparse_k.nrows())
+        .map(|i| sparse_k[(i, i)].abs())
+        .fold(0.0, f64::max);
+    for i in 0..sparse_k.nrows() {
+        for j in 0..sparse_k.ncols() {
+            let d = (sparse_k[(i, j)] - dense.stiffness[(i, j)]).abs();
+            assert!(d <= 1e-12 * scale, "K[{i},{j}] differs by {d}");
+        }
+    }
+}

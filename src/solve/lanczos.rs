@@ -5,11 +5,16 @@
 //! largest eigenvalues `θ = 1/(λ − σ)` are the lowest modes, well
 //! separated. A block Krylov space (several start vectors, so that
 //! repeated frequencies of symmetric structures come out together) is
-//! built with full `M`-reorthogonalisation, reduced by Rayleigh–Ritz, and
-//! every Ritz pair is checked against the original pencil: its normwise
-//! backward error `‖Kφ − λMφ‖ / ((‖K‖₁ + |λ|‖M‖₁)‖φ‖)` is the certified
-//! residual kept with the mode. Converged pairs are locked (deflated) and
-//! the space rebuilt from the rest until every wanted pair converges.
+//! built with full `M`-reorthogonalisation and reduced by Rayleigh–Ritz
+//! after every block. Each Ritz pair's residual in the operator is read
+//! off the next block before it is normalised (only the newest block's
+//! images leave the space), so the build stops as soon as the wanted pairs
+//! look converged; those are then checked against the original pencil:
+//! the normwise backward error `‖Kφ − λMφ‖ / ((‖K‖₁ + |λ|‖M‖₁)‖φ‖)` is the
+//! certified residual kept with the mode. A full space is thick-restarted:
+//! the best Ritz vectors (the wanted and a few more) stay, with their
+//! images, and the build goes on from the pending block, so a restart
+//! loses nothing that was learnt about the wanted modes.
 //!
 //! faer 0.24 ships a Krylov–Schur solver for the standard problem
 //! (`partial_self_adjoint_eigen`), but its single start vector finds a
@@ -55,59 +60,24 @@ pub struct LanczosProblem<'a> {
 /// Backward error below which a pair is accepted.
 pub const RESIDUAL_TOLERANCE: f64 = 1e-10;
 
-const MAX_RESTARTS: usize = 40;
+/// Thick restarts before giving up (the caller's Sturm check then looks
+/// for what is missing).
+const MAX_CYCLES: usize = 40;
 
 /// Finds `wanted` eigenpairs M-orthogonal to `deflated` (which must be
 /// `M`-orthonormal), starting from `start` (previous eigenvectors of a
-/// nearby model, or empty). Returns them in ascending `λ`; fewer only
-/// when the space is exhausted.
+/// nearby model, or empty). Returns the converged ones in ascending `λ`;
+/// fewer only when the space is exhausted or the restarts run out.
 pub fn lowest_pairs(
     p: &LanczosProblem<'_>,
     wanted: usize,
     deflated: &[Vec<f64>],
     start: &[Vec<f64>],
 ) -> Result<Vec<EigenPair>, SolveError> {
-    let n = p.k.ncols();
-    let mut locked: Vec<Vec<f64>> = deflated.to_vec();
-    let mut found: Vec<EigenPair> = Vec::new();
-    let room = n.saturating_sub(deflated.len());
-    let wanted = wanted.min(room);
-    let mut next_start: Vec<Vec<f64>> = start.to_vec();
-    let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
-    for restart in 0..MAX_RESTARTS {
-        let need = wanted - found.len();
-        if need == 0 {
-            break;
-        }
-        let room = n - locked.len();
-        let x = start_block(n, need, room, &next_start, &mut seed);
-        let max_dim = if restart == 0 && !start.is_empty() {
-            (3 * x.ncols()).max(need + 8)
-        } else {
-            cold_dim(need)
-        }
-        .min(room);
-        let basis = krylov(p, x, max_dim, &Locked::new(p, &locked), &mut seed)?;
-        let (ritz, rest) = ritz_pairs(p, &basis, need)?;
-        let converged_before = found.len();
-        let mut restart_block = Vec::new();
-        for pair in ritz {
-            if pair.residual <= RESIDUAL_TOLERANCE {
-                locked.push(pair.vector.clone());
-                found.push(pair);
-            } else {
-                restart_block.push(pair.vector);
-            }
-        }
-        restart_block.extend(rest);
-        restart_block.truncate(need.clamp(2, 12));
-        next_start = restart_block;
-        if found.len() == converged_before && basis.dim() >= room {
-            break;
-        }
-    }
-    found.sort_by(|a, b| a.value.total_cmp(&b.value));
-    Ok(found)
+    let mut pairs = cycles(p, wanted, deflated, start, MAX_CYCLES)?;
+    pairs.retain(|pair| pair.residual <= RESIDUAL_TOLERANCE);
+    pairs.sort_by(|a, b| a.value.total_cmp(&b.value));
+    Ok(pairs)
 }
 
 /// One Krylov space from `start` (or random), reduced by Rayleigh–Ritz:
@@ -121,49 +91,132 @@ pub fn probe(
     deflated: &[Vec<f64>],
     start: &[Vec<f64>],
 ) -> Result<Vec<EigenPair>, SolveError> {
+    let mut pairs = cycles(p, wanted, deflated, start, 1)?;
+    pairs.sort_by(|a, b| a.value.total_cmp(&b.value));
+    Ok(pairs)
+}
+
+/// Sizes of the space for `need` wanted pairs: the block width, the
+/// Ritz vectors kept at a restart and the largest space.
+#[derive(Debug, Clone, Copy)]
+struct Sizes {
+    block: usize,
+    keep: usize,
+    max_dim: usize,
+}
+
+impl Sizes {
+    fn new(need: usize, start: usize, room: usize) -> Sizes {
+        // Measured on a 10 000-tile lattice whose lowest 20 modes lie
+        // within 2 %: keeping twice the wanted pairs at a restart needs a
+        // third of the solves of keeping one and a half times; blocks of
+        // 12 solve nearly as cheaply per column as wider ones and reach
+        // higher Krylov degrees.
+        let block = if start == 0 { need.clamp(2, 12) } else { start }.min(room);
+        let keep = (2 * need).max(need + 4).min(room);
+        let max_dim = (keep + 4 * block).max(need + 60).min(room);
+        Sizes {
+            block,
+            keep: keep.min(max_dim.saturating_sub(block)),
+            max_dim,
+        }
+    }
+}
+
+/// The thick-restarted build: at most `max_cycles` full spaces. Returns
+/// the `need` Ritz pairs of the last space, certified, converged or not.
+fn cycles(
+    p: &LanczosProblem<'_>,
+    wanted: usize,
+    deflated: &[Vec<f64>],
+    start: &[Vec<f64>],
+    max_cycles: usize,
+) -> Result<Vec<EigenPair>, SolveError> {
     let n = p.k.ncols();
     let room = n.saturating_sub(deflated.len());
     let need = wanted.min(room);
     if need == 0 {
         return Ok(Vec::new());
     }
-    let mut seed = 0x2545_f491_4f6c_dd1d_u64;
-    let x = start_block(n, need, room, start, &mut seed);
-    let basis = krylov(
-        p,
-        x,
-        cold_dim(need).min(room),
-        &Locked::new(p, deflated),
-        &mut seed,
-    )?;
-    let (mut pairs, _) = ritz_pairs(p, &basis, need)?;
-    pairs.sort_by(|a, b| a.value.total_cmp(&b.value));
-    Ok(pairs)
+    let sizes = Sizes::new(need, start.len(), room);
+    let locked = Locked::new(p, deflated);
+    let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+    let mut space = Space::new(n, sizes.max_dim);
+    let mut pending = Pending::new(p, start_block(n, sizes.block, start, &mut seed));
+    pending.project(p, &locked, &space);
+    // The operator residual a pair must show before it is certified;
+    // tightened if certification ever disagrees (rounding in the kept
+    // images after many restarts).
+    let mut screen = RESIDUAL_TOLERANCE;
+    let mut cycle = 0;
+    let mut retried = false;
+    let mut since_check = 0;
+    loop {
+        let added = space.append(&pending)?;
+        if added == 0 {
+            // An invariant subspace: go on from a fresh random block once
+            // (a small model still gets its full space), else stop here.
+            if retried || space.len >= room {
+                return space.certified_ritz(p, need);
+            }
+            retried = true;
+            let cols = (room - space.len).min(sizes.block);
+            pending = Pending::new(p, random_block(n, cols, &mut seed));
+            pending.project(p, &locked, &space);
+            continue;
+        }
+        space.add_images(p, added)?;
+        pending = Pending::new(p, space.newest_images(added));
+        pending.project(p, &locked, &space);
+        let exhausted = space.len >= room;
+        let full = space.len + pending.cols() > sizes.max_dim;
+        // Rayleigh–Ritz after every few columns: a narrow block (the
+        // rank-one residual of a one-spring edit) grows a column at a time.
+        since_check += added;
+        if !(exhausted || full || since_check >= 4) {
+            continue;
+        }
+        since_check = 0;
+        let ritz = space.ritz()?;
+        let estimates = pending.residual_estimates(&ritz, added, need);
+        if exhausted || estimates.iter().all(|&e| e <= screen) {
+            let pairs = space.certified_ritz_from(p, &ritz, need);
+            if exhausted || pairs.iter().all(|q| q.residual <= RESIDUAL_TOLERANCE) {
+                return Ok(pairs);
+            }
+            screen *= 1e-2;
+        }
+        if full {
+            cycle += 1;
+            if cycle >= max_cycles {
+                return Ok(space.certified_ritz_from(p, &ritz, need));
+            }
+            space.compress(&ritz, sizes.keep);
+        }
+    }
 }
 
-/// The block a Krylov space starts from: the start vectors, or
-/// `need.clamp(2, 8)` random ones, at most `room` columns.
-fn start_block(n: usize, need: usize, room: usize, start: &[Vec<f64>], seed: &mut u64) -> Mat<f64> {
-    let block = if start.is_empty() {
-        need.clamp(2, 8)
-    } else {
-        start.len()
+/// The block a Krylov space starts from: the start vectors, or `block`
+/// random ones.
+fn start_block(n: usize, block: usize, start: &[Vec<f64>], seed: &mut u64) -> Mat<f64> {
+    if start.is_empty() {
+        return random_block(n, block, seed);
     }
-    .min(room);
-    let mut x = Mat::<f64>::zeros(n, block);
-    for j in 0..block {
-        let col = x.col_as_slice_mut(j);
-        match start.get(j) {
-            Some(v) => col.copy_from_slice(v),
-            None => col.iter_mut().for_each(|x| *x = random(seed)),
-        }
+    let mut x = Mat::<f64>::zeros(n, start.len());
+    for (j, v) in start.iter().enumerate() {
+        x.col_as_slice_mut(j).copy_from_slice(v);
     }
     x
 }
 
-/// Size of a Krylov space built without a nearby model's vectors.
-fn cold_dim(need: usize) -> usize {
-    (4 * need).max(need + 80)
+fn random_block(n: usize, cols: usize, seed: &mut u64) -> Mat<f64> {
+    let mut x = Mat::<f64>::zeros(n, cols);
+    for j in 0..cols {
+        x.col_as_slice_mut(j)
+            .iter_mut()
+            .for_each(|x| *x = random(seed));
+    }
+    x
 }
 
 /// Vectors the Krylov space is kept `M`-orthogonal to (locked pairs and
@@ -186,10 +239,92 @@ impl Locked {
     }
 }
 
+/// The next block before it joins the space: projected off the locked
+/// vectors and the space, not yet normalised (its Gram matrix is what
+/// the Ritz residuals are read from).
+struct Pending {
+    w: Mat<f64>,
+    /// `M w`, after projection.
+    mw: Mat<f64>,
+    /// `wᵀ M w`, after projection.
+    gram: Mat<f64>,
+    /// The largest `M`-norm of a column before projection (what is left
+    /// of a column is noise below `1e-10` of it: it lies in the space).
+    norm0: f64,
+}
+
+impl Pending {
+    fn new(p: &LanczosProblem<'_>, w: Mat<f64>) -> Pending {
+        let norm0 = (0..w.ncols())
+            .map(|j| m_norm(p, w.col_as_slice(j)))
+            .fold(0.0, f64::max);
+        Pending {
+            mw: Mat::zeros(0, 0),
+            gram: Mat::zeros(0, 0),
+            w,
+            norm0,
+        }
+    }
+
+    fn cols(&self) -> usize {
+        self.w.ncols()
+    }
+
+    /// Twice (block classical Gram–Schmidt): off the locked vectors and
+    /// the space; then `M w` and the Gram matrix.
+    fn project(&mut self, p: &LanczosProblem<'_>, locked: &Locked, space: &Space) {
+        for _ in 0..2 {
+            project_out(&mut self.w, locked.v.as_ref(), locked.mv.as_ref());
+            let k = space.len;
+            project_out(&mut self.w, space.v.get(.., 0..k), space.mv.get(.., 0..k));
+        }
+        let (n, b) = (self.w.nrows(), self.w.ncols());
+        self.mw = Mat::zeros(n, b);
+        for j in 0..b {
+            sparse_matvec(p.m, self.w.col_as_slice(j), self.mw.col_as_slice_mut(j));
+        }
+        self.gram = gram(self.w.as_ref(), self.mw.as_ref());
+    }
+
+    /// The block `M`-orthonormalised (two passes through the eigenvectors
+    /// of its Gram matrix), directions that lost their norm dropped, at
+    /// most `room` columns: `(Q, M Q)`.
+    fn orthonormal(&self, room: usize) -> Result<(Mat<f64>, Mat<f64>), SolveError> {
+        let floor = (1e-10 * self.norm0).powi(2);
+        let (q, mq) = whiten(self.w.as_ref(), self.mw.as_ref(), &self.gram, floor, room)?;
+        let g = gram(q.as_ref(), mq.as_ref());
+        whiten(q.as_ref(), mq.as_ref(), &g, 0.0, room)
+    }
+
+    /// `‖A y − θ y‖_M / |θ|` for the `need` pairs of largest `θ`: the
+    /// residual of a Ritz vector `y = V z` is the projected images of the
+    /// newest block (`added` columns, this block) times the last `added`
+    /// entries of `z`, so its `M`-norm comes from the block's Gram matrix.
+    fn residual_estimates(&self, ritz: &Ritz, added: usize, need: usize) -> Vec<f64> {
+        let b = self.w.ncols();
+        let gram = &self.gram;
+        let k = ritz.z.nrows();
+        let take = need.min(ritz.theta.len());
+        (0..take)
+            .map(|c| {
+                let z = |i: usize| ritz.z[(k - added + i, c)];
+                let mut sq = 0.0;
+                for i in 0..b {
+                    for j in 0..b {
+                        sq += z(i) * gram[(i, j)] * z(j);
+                    }
+                }
+                let theta = ritz.theta[c].abs().max(f64::MIN_POSITIVE);
+                sq.max(0.0).sqrt() / theta
+            })
+            .collect()
+    }
+}
+
 /// `w ← w − V (Wᵀ w)`: removes from the columns of `w` their components
 /// along the columns of `v`, measured with `mv` (`M V`, or `V` itself).
 fn project_out(w: &mut Mat<f64>, v: faer::MatRef<'_, f64>, mv: faer::MatRef<'_, f64>) {
-    if v.ncols() == 0 {
+    if v.ncols() == 0 || w.ncols() == 0 {
         return;
     }
     let par = parallelism(w.nrows() * v.ncols());
@@ -219,174 +354,207 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-/// An `M`-orthonormal Krylov basis with `M V` and `A V`.
-struct Basis {
+/// An `M`-orthonormal basis `V` with `M V`, `A V` and the Rayleigh
+/// quotient `T = (M V)ᵀ A V`.
+struct Space {
     v: Mat<f64>,
     mv: Mat<f64>,
     av: Mat<f64>,
+    t: Mat<f64>,
     len: usize,
 }
 
-impl Basis {
-    fn dim(&self) -> usize {
-        self.len
-    }
+/// Ritz values `θ` (descending: the lowest `λ` first) and the
+/// coordinates `z` of their vectors in the space.
+struct Ritz {
+    theta: Vec<f64>,
+    z: Mat<f64>,
 }
 
-fn krylov(
-    p: &LanczosProblem<'_>,
-    start: Mat<f64>,
-    max_dim: usize,
-    locked: &Locked,
-    seed: &mut u64,
-) -> Result<Basis, SolveError> {
-    let n = p.k.ncols();
-    let mut basis = Basis {
-        v: Mat::zeros(n, max_dim),
-        mv: Mat::zeros(n, max_dim),
-        av: Mat::zeros(n, max_dim),
-        len: 0,
-    };
-    let mut w = start;
-    let mut retried = false;
-    loop {
-        let added = append_orthonormal(p, &mut basis, w, max_dim, locked);
-        if added == 0 {
-            // An invariant subspace: continue from a fresh random block
-            // once, so that a tiny model still gets its full space.
-            if retried || basis.len >= max_dim {
-                break;
-            }
-            retried = true;
-            let cols = (max_dim - basis.len).min(4);
-            w = Mat::from_fn(n, cols, |_, _| random(seed));
-            continue;
+impl Space {
+    fn new(n: usize, max_dim: usize) -> Space {
+        Space {
+            v: Mat::zeros(n, max_dim),
+            mv: Mat::zeros(n, max_dim),
+            av: Mat::zeros(n, max_dim),
+            t: Mat::zeros(max_dim, max_dim),
+            len: 0,
         }
-        let first = basis.len - added;
-        // A V for the new block, all columns in one solve.
-        let mut block = basis.mv.get(.., first..basis.len).to_owned();
+    }
+
+    /// Appends the pending block, `M`-orthonormalised among itself (it is
+    /// off the space already); returns how many columns joined.
+    fn append(&mut self, pending: &Pending) -> Result<usize, SolveError> {
+        let room = self.v.ncols() - self.len;
+        let (q, mq) = pending.orthonormal(room)?;
+        let (first, added) = (self.len, q.ncols());
+        self.v
+            .get_mut(.., first..first + added)
+            .copy_from(q.as_ref());
+        self.mv
+            .get_mut(.., first..first + added)
+            .copy_from(mq.as_ref());
+        self.len += added;
+        Ok(added)
+    }
+
+    /// `A V` for the newest `added` columns (one block solve) and their
+    /// rows and columns of `T`.
+    fn add_images(&mut self, p: &LanczosProblem<'_>, added: usize) -> Result<(), SolveError> {
+        let (first, len) = (self.len - added, self.len);
+        let mut block = self.mv.get(.., first..len).to_owned();
         p.factor.solve_in_place(block.as_mut())?;
-        basis
-            .av
-            .get_mut(.., first..basis.len)
-            .copy_from(block.as_ref());
-        if basis.len >= max_dim {
-            break;
-        }
-        w = block;
-    }
-    Ok(basis)
-}
-
-/// `M`-orthogonalises the columns of `w` against the locked vectors and
-/// the basis (twice, block classical Gram–Schmidt), then against each
-/// other, and appends the ones that keep a norm; returns how many.
-fn append_orthonormal(
-    p: &LanczosProblem<'_>,
-    basis: &mut Basis,
-    mut w: Mat<f64>,
-    max_dim: usize,
-    locked: &Locked,
-) -> usize {
-    let norms0: Vec<f64> = (0..w.ncols())
-        .map(|j| m_norm(p, w.col_as_slice(j)))
-        .collect();
-    for _ in 0..2 {
-        project_out(&mut w, locked.v.as_ref(), locked.mv.as_ref());
-        let k = basis.len;
-        project_out(&mut w, basis.v.get(.., 0..k), basis.mv.get(.., 0..k));
-    }
-    let mut added = 0;
-    let mut mcol = vec![0.0; w.nrows()];
-    for (j, norm0) in norms0.iter().enumerate() {
-        if basis.len >= max_dim {
-            break;
-        }
-        let mut col = w.col_as_slice(j).to_vec();
-        for _ in 0..2 {
-            for c in basis.len - added..basis.len {
-                let d = dot(basis.mv.col_as_slice(c), &col);
-                for (x, v) in col.iter_mut().zip(basis.v.col_as_slice(c)) {
-                    *x -= d * v;
-                }
+        self.av.get_mut(.., first..len).copy_from(block.as_ref());
+        let mut cols = Mat::<f64>::zeros(len, added);
+        matmul(
+            cols.as_mut(),
+            Accum::Replace,
+            self.mv.get(.., 0..len).transpose(),
+            block.as_ref(),
+            1.0,
+            parallelism(block.nrows() * len),
+        );
+        for j in 0..added {
+            for i in 0..len {
+                self.t[(i, first + j)] = cols[(i, j)];
             }
         }
-        sparse_matvec(p.m, &col, &mut mcol);
-        let norm = dot(&col, &mcol).max(0.0).sqrt();
-        // A column that lost almost all its norm lies in the space already.
-        let keeps_norm = norm > 1e-10 * norm0.max(f64::MIN_POSITIVE);
-        if !keeps_norm {
-            continue;
+        // Symmetric: the new diagonal block averaged with its transpose,
+        // the new rows the new columns' transpose.
+        for a in first..len {
+            for b in first..a {
+                let avg = 0.5 * (self.t[(a, b)] + self.t[(b, a)]);
+                self.t[(a, b)] = avg;
+                self.t[(b, a)] = avg;
+            }
+            for i in 0..first {
+                self.t[(a, i)] = self.t[(i, a)];
+            }
         }
-        let c = basis.len;
-        for (b, x) in basis.v.col_as_slice_mut(c).iter_mut().zip(&col) {
-            *b = x / norm;
-        }
-        for (b, x) in basis.mv.col_as_slice_mut(c).iter_mut().zip(&mcol) {
-            *b = x / norm;
-        }
-        basis.len += 1;
-        added += 1;
+        Ok(())
     }
-    added
+
+    fn newest_images(&self, added: usize) -> Mat<f64> {
+        self.av.get(.., self.len - added..self.len).to_owned()
+    }
+
+    /// Rayleigh–Ritz on the space.
+    fn ritz(&self) -> Result<Ritz, SolveError> {
+        let k = self.len;
+        let t = self.t.get(0..k, 0..k).to_owned();
+        let evd = t
+            .self_adjoint_eigen(Side::Lower)
+            .map_err(|_| SolveError::Eigen)?;
+        let (u, s) = (evd.U(), evd.S());
+        let theta: Vec<f64> = (0..k).rev().map(|c| s[c]).collect();
+        let z = Mat::from_fn(k, k, |r, c| u[(r, k - 1 - c)]);
+        Ok(Ritz { theta, z })
+    }
+
+    /// The `need` Ritz pairs of largest `θ`, certified on the pencil.
+    fn certified_ritz_from(
+        &self,
+        p: &LanczosProblem<'_>,
+        ritz: &Ritz,
+        need: usize,
+    ) -> Vec<EigenPair> {
+        let k = self.len;
+        let take = need.min(k);
+        let mut phi = Mat::<f64>::zeros(self.v.nrows(), take);
+        matmul(
+            phi.as_mut(),
+            Accum::Replace,
+            self.v.get(.., 0..k),
+            ritz.z.get(.., 0..take),
+            1.0,
+            parallelism(self.v.nrows() * k),
+        );
+        (0..take)
+            .map(|c| certify(p, phi.col_as_slice(c).to_vec()))
+            .collect()
+    }
+
+    fn certified_ritz(
+        &self,
+        p: &LanczosProblem<'_>,
+        need: usize,
+    ) -> Result<Vec<EigenPair>, SolveError> {
+        if self.len == 0 {
+            return Ok(Vec::new());
+        }
+        let ritz = self.ritz()?;
+        Ok(self.certified_ritz_from(p, &ritz, need))
+    }
+
+    /// Thick restart: the space becomes its `keep` best Ritz vectors, with
+    /// their `M` and `A` images, and `T` their Ritz values.
+    fn compress(&mut self, ritz: &Ritz, keep: usize) {
+        let k = self.len;
+        let keep = keep.min(k);
+        let z = ritz.z.get(.., 0..keep);
+        let par = parallelism(self.v.nrows() * k);
+        for m in [&mut self.v, &mut self.mv, &mut self.av] {
+            let mut kept = Mat::<f64>::zeros(m.nrows(), keep);
+            matmul(kept.as_mut(), Accum::Replace, m.get(.., 0..k), z, 1.0, par);
+            m.get_mut(.., 0..keep).copy_from(kept.as_ref());
+        }
+        for j in 0..keep {
+            for i in 0..keep {
+                self.t[(i, j)] = if i == j { ritz.theta[j] } else { 0.0 };
+            }
+        }
+        self.len = keep;
+    }
+}
+
+/// `wᵀ (M w)`, symmetrised.
+fn gram(w: faer::MatRef<'_, f64>, mw: faer::MatRef<'_, f64>) -> Mat<f64> {
+    let b = w.ncols();
+    let mut g = Mat::<f64>::zeros(b, b);
+    matmul(
+        g.as_mut(),
+        Accum::Replace,
+        w.transpose(),
+        mw,
+        1.0,
+        parallelism(w.nrows() * b),
+    );
+    Mat::from_fn(b, b, |i, j| 0.5 * (g[(i, j)] + g[(j, i)]))
+}
+
+/// `W U Λ^(-1/2)` and the same of `M W` for the eigenpairs `(Λ, U)` of
+/// the Gram matrix above `floor` and above `1e-14` of the largest (the
+/// Gram matrix squares the condition: below that its eigenvalues are
+/// rounding), largest first, at most `room`.
+fn whiten(
+    w: faer::MatRef<'_, f64>,
+    mw: faer::MatRef<'_, f64>,
+    gram: &Mat<f64>,
+    floor: f64,
+    room: usize,
+) -> Result<(Mat<f64>, Mat<f64>), SolveError> {
+    let b = w.ncols();
+    if b == 0 {
+        return Ok((Mat::zeros(w.nrows(), 0), Mat::zeros(w.nrows(), 0)));
+    }
+    let evd = gram
+        .self_adjoint_eigen(Side::Lower)
+        .map_err(|_| SolveError::Eigen)?;
+    let (u, s) = (evd.U(), evd.S());
+    let top = s[b - 1];
+    let cut = floor.max(1e-14 * top).max(f64::MIN_POSITIVE);
+    let kept: Vec<usize> = (0..b).rev().filter(|&c| s[c] > cut).take(room).collect();
+    let scale = Mat::from_fn(b, kept.len(), |r, c| u[(r, kept[c])] / s[kept[c]].sqrt());
+    let par = parallelism(w.nrows() * b);
+    let mut q = Mat::<f64>::zeros(w.nrows(), kept.len());
+    let mut mq = Mat::<f64>::zeros(w.nrows(), kept.len());
+    matmul(q.as_mut(), Accum::Replace, w, scale.as_ref(), 1.0, par);
+    matmul(mq.as_mut(), Accum::Replace, mw, scale.as_ref(), 1.0, par);
+    Ok((q, mq))
 }
 
 fn m_norm(p: &LanczosProblem<'_>, col: &[f64]) -> f64 {
     dot(col, &mul(p.m, col)).max(0.0).sqrt()
-}
-
-/// Rayleigh–Ritz on the basis: the `need` pairs of largest `θ` with their
-/// certified residuals, and a few next Ritz vectors to restart from.
-fn ritz_pairs(
-    p: &LanczosProblem<'_>,
-    basis: &Basis,
-    need: usize,
-) -> Result<(Vec<EigenPair>, Vec<Vec<f64>>), SolveError> {
-    let k = basis.len;
-    let par = parallelism(basis.v.nrows() * k);
-    let mut t = Mat::<f64>::zeros(k, k);
-    matmul(
-        t.as_mut(),
-        Accum::Replace,
-        basis.mv.get(.., 0..k).transpose(),
-        basis.av.get(.., 0..k),
-        1.0,
-        par,
-    );
-    let t = Mat::from_fn(k, k, |i, j| 0.5 * (t[(i, j)] + t[(j, i)]));
-    let evd = t
-        .self_adjoint_eigen(Side::Lower)
-        .map_err(|_| SolveError::Eigen)?;
-    let u = evd.U();
-    let take = need.min(k);
-    let extra = (k - take).min(4);
-    let mut z = Mat::<f64>::zeros(k, take + extra);
-    for c in 0..take + extra {
-        let src = k - 1 - c;
-        for r in 0..k {
-            z[(r, c)] = u[(r, src)];
-        }
-    }
-    let mut phi = Mat::<f64>::zeros(basis.v.nrows(), take + extra);
-    matmul(
-        phi.as_mut(),
-        Accum::Replace,
-        basis.v.get(.., 0..k),
-        z.as_ref(),
-        1.0,
-        par,
-    );
-    let mut pairs = Vec::with_capacity(take);
-    let mut rest = Vec::new();
-    for c in 0..take + extra {
-        let v = phi.col_as_slice(c).to_vec();
-        if c < take {
-            pairs.push(certify(p, v));
-        } else {
-            rest.push(v);
-        }
-    }
-    Ok((pairs, rest))
 }
 
 /// The Rayleigh quotient of a vector on the pencil, the vector

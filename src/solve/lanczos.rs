@@ -114,7 +114,9 @@ impl Sizes {
         // higher Krylov degrees.
         let block = if start == 0 { need.clamp(2, 12) } else { start }.min(room);
         let keep = (2 * need).max(need + 4).min(room);
-        let max_dim = (keep + 4 * block).max(need + 60).min(room);
+        // Room for the kept vectors, a whole pending block (the residual
+        // of the kept ones lies in it) and a few more blocks.
+        let max_dim = (keep + block + 3 * block.min(12)).max(need + 60).min(room);
         Sizes {
             block,
             keep: keep.min(max_dim.saturating_sub(block)),
@@ -142,7 +144,7 @@ fn cycles(
     let locked = Locked::new(p, deflated);
     let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
     let mut space = Space::new(n, sizes.max_dim);
-    let mut pending = Pending::new(p, start_block(n, sizes.block, start, &mut seed));
+    let mut pending = Pending::new(start_block(n, sizes.block, start, &mut seed));
     pending.project(p, &locked, &space);
     // The operator residual a pair must show before it is certified;
     // tightened if certification ever disagrees (rounding in the kept
@@ -151,8 +153,16 @@ fn cycles(
     let mut cycle = 0;
     let mut retried = false;
     let mut since_check = 0;
+    let mut trust_estimates = true;
     loop {
+        let offered = pending.cols();
         let added = space.append(&pending)?;
+        // A pending block cut short by the space's size (not by its rank)
+        // leaves residual directions outside the space: from then on the
+        // estimates can be low, so every check certifies.
+        if added < offered && space.len == sizes.max_dim {
+            trust_estimates = false;
+        }
         if added == 0 {
             // An invariant subspace: go on from a fresh random block once
             // (a small model still gets its full space), else stop here.
@@ -161,12 +171,12 @@ fn cycles(
             }
             retried = true;
             let cols = (room - space.len).min(sizes.block);
-            pending = Pending::new(p, random_block(n, cols, &mut seed));
+            pending = Pending::new(random_block(n, cols, &mut seed));
             pending.project(p, &locked, &space);
             continue;
         }
         space.add_images(p, added)?;
-        pending = Pending::new(p, space.newest_images(added));
+        pending = Pending::new(space.newest_images(added));
         pending.project(p, &locked, &space);
         let exhausted = space.len >= room;
         let full = space.len + pending.cols() > sizes.max_dim;
@@ -179,7 +189,7 @@ fn cycles(
         since_check = 0;
         let ritz = space.ritz()?;
         let estimates = pending.residual_estimates(&ritz, added, need);
-        if exhausted || estimates.iter().all(|&e| e <= screen) {
+        if exhausted || !trust_estimates || estimates.iter().all(|&e| e <= screen) {
             let pairs = space.certified_ritz_from(p, &ritz, need);
             if exhausted || pairs.iter().all(|q| q.residual <= RESIDUAL_TOLERANCE) {
                 return Ok(pairs);
@@ -254,15 +264,12 @@ struct Pending {
 }
 
 impl Pending {
-    fn new(p: &LanczosProblem<'_>, w: Mat<f64>) -> Pending {
-        let norm0 = (0..w.ncols())
-            .map(|j| m_norm(p, w.col_as_slice(j)))
-            .fold(0.0, f64::max);
+    fn new(w: Mat<f64>) -> Pending {
         Pending {
             mw: Mat::zeros(0, 0),
             gram: Mat::zeros(0, 0),
             w,
-            norm0,
+            norm0: 0.0,
         }
     }
 
@@ -271,19 +278,30 @@ impl Pending {
     }
 
     /// Twice (block classical Gram–Schmidt): off the locked vectors and
-    /// the space; then `M w` and the Gram matrix.
+    /// the space; then `M w`, the Gram matrix, and the norm before
+    /// projection (the projected part and the removed coefficients are
+    /// `M`-orthogonal, so no product with `M` is needed for it).
     fn project(&mut self, p: &LanczosProblem<'_>, locked: &Locked, space: &Space) {
-        for _ in 0..2 {
-            project_out(&mut self.w, locked.v.as_ref(), locked.mv.as_ref());
-            let k = space.len;
-            project_out(&mut self.w, space.v.get(.., 0..k), space.mv.get(.., 0..k));
-        }
         let (n, b) = (self.w.nrows(), self.w.ncols());
+        let k = space.len;
+        let mut on_locked = Mat::<f64>::zeros(locked.v.ncols(), b);
+        let mut on_space = Mat::<f64>::zeros(k, b);
+        for _ in 0..2 {
+            on_locked += project_out(&mut self.w, locked.v.as_ref(), locked.mv.as_ref());
+            on_space += project_out(&mut self.w, space.v.get(.., 0..k), space.mv.get(.., 0..k));
+        }
         self.mw = Mat::zeros(n, b);
         for j in 0..b {
             sparse_matvec(p.m, self.w.col_as_slice(j), self.mw.col_as_slice_mut(j));
         }
         self.gram = gram(self.w.as_ref(), self.mw.as_ref());
+        let removed =
+            |h: &Mat<f64>, j: usize| (0..h.nrows()).map(|i| h[(i, j)].powi(2)).sum::<f64>();
+        self.norm0 = (0..b)
+            .map(|j| {
+                (self.gram[(j, j)].max(0.0) + removed(&on_locked, j) + removed(&on_space, j)).sqrt()
+            })
+            .fold(0.0, f64::max);
     }
 
     /// The block `M`-orthonormalised (two passes through the eigenvectors
@@ -322,13 +340,14 @@ impl Pending {
 }
 
 /// `w ← w − V (Wᵀ w)`: removes from the columns of `w` their components
-/// along the columns of `v`, measured with `mv` (`M V`, or `V` itself).
-fn project_out(w: &mut Mat<f64>, v: faer::MatRef<'_, f64>, mv: faer::MatRef<'_, f64>) {
+/// along the columns of `v`, measured with `mv` (`M V`, or `V` itself);
+/// returns the components removed, `Wᵀ w`.
+fn project_out(w: &mut Mat<f64>, v: faer::MatRef<'_, f64>, mv: faer::MatRef<'_, f64>) -> Mat<f64> {
+    let mut h = Mat::<f64>::zeros(v.ncols(), w.ncols());
     if v.ncols() == 0 || w.ncols() == 0 {
-        return;
+        return h;
     }
     let par = parallelism(w.nrows() * v.ncols());
-    let mut h = Mat::<f64>::zeros(v.ncols(), w.ncols());
     matmul(
         h.as_mut(),
         Accum::Replace,
@@ -338,6 +357,7 @@ fn project_out(w: &mut Mat<f64>, v: faer::MatRef<'_, f64>, mv: faer::MatRef<'_, 
         par,
     );
     matmul(w.as_mut(), Accum::Add, v, h.as_ref(), -1.0, par);
+    h
 }
 
 /// Threads only for products big enough to pay for the hand-offs (below
@@ -348,10 +368,6 @@ fn parallelism(entries: usize) -> faer::Par {
     } else {
         faer::Par::Seq
     }
-}
-
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 /// An `M`-orthonormal basis `V` with `M V`, `A V` and the Rayleigh
@@ -551,10 +567,6 @@ fn whiten(
     matmul(q.as_mut(), Accum::Replace, w, scale.as_ref(), 1.0, par);
     matmul(mq.as_mut(), Accum::Replace, mw, scale.as_ref(), 1.0, par);
     Ok((q, mq))
-}
-
-fn m_norm(p: &LanczosProblem<'_>, col: &[f64]) -> f64 {
-    dot(col, &mul(p.m, col)).max(0.0).sqrt()
 }
 
 /// The Rayleigh quotient of a vector on the pencil, the vector

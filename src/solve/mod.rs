@@ -23,5 +23,7 @@ pub use modes::{
     Mode, ModeSet, SolverReport, DIRECTIONS,
 };
 pub use partial::{solve_selected, solve_warm, Selection, SolverChoice, WarmStart};
-pub use statics::{dense_static_solution, static_solution, ConnectionLoad, StaticSolution};
+pub use statics::{
+    dense_static_solution, sparse_static_solution, static_solution, ConnectionLoad, StaticSolution,
+};
 pub use track::{shape_mac, track_modes, Tracking};

@@ -125,7 +125,7 @@ pub fn dense_static_solution(model: &Model) -> Result<StaticSolution, SolveError
 
 /// The static solution on the sparse `K`, or `None` when the model has
 /// exact constraints (their loads are the multipliers of the dense path).
-fn sparse_static_solution(model: &Model) -> Result<Option<StaticSolution>, SolveError> {
+pub fn sparse_static_solution(model: &Model) -> Result<Option<StaticSolution>, SolveError> {
     let sys = match assemble_sparse(model) {
         Ok(s) => s,
         Err(SparseAssemblyError::Stiffness(e)) => return Err(e),

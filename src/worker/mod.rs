@@ -31,8 +31,8 @@ use crate::correlate::{self, CorrelateError, Correlation, Measured, RawMeasured}
 use crate::model::{validate, Model, ModelError, RawModel};
 use crate::solve::partial::DENSE_MAX_DOF;
 use crate::solve::{
-    solve_warm, static_solution, ModeSet, Selection, SolveError, SolverChoice, StaticSolution,
-    WarmStart,
+    solve_warm, sparse_static_solution, static_solution, ModeSet, Selection, SolveError,
+    SolverChoice, StaticSolution, WarmStart,
 };
 use crate::update::{IterateReport, Progress, UpdateError};
 
@@ -67,8 +67,10 @@ pub enum WorkerError {
     /// freely, e.g. under the floor `free`).
     #[error("the static solution under gravity")]
     Statics(#[source] SolveError),
-    /// The static solution is dense and skipped for a model this large.
-    #[error("the static solution is not computed for models this large ({dof} coordinates, more than {limit})")]
+    /// The model has exact constraints, whose loads need the dense static
+    /// solution, and is too large for it (without exact constraints a
+    /// large model is solved on the sparse `K`).
+    #[error("the static solution of a model with exact constraints is not computed above {limit} coordinates ({dof} here)")]
     StaticsTooLarge {
         /// Coordinates of the model (6 per body).
         dof: usize,
@@ -463,13 +465,18 @@ pub fn run_solve_warm(
     if is_stale() {
         return None;
     }
-    // The static solution is dense: a large model skips it.
+    // A large model's statics on the sparse K; with exact constraints
+    // only the dense path gives their loads, too costly at that size.
     let statics = req.with_static.then(|| {
         if model.dof_count() > 2 * DENSE_MAX_DOF {
-            Err(Arc::new(WorkerError::StaticsTooLarge {
-                dof: model.dof_count(),
-                limit: 2 * DENSE_MAX_DOF,
-            }))
+            match sparse_static_solution(&model) {
+                Ok(Some(s)) => Ok(s),
+                Ok(None) => Err(Arc::new(WorkerError::StaticsTooLarge {
+                    dof: model.dof_count(),
+                    limit: 2 * DENSE_MAX_DOF,
+                })),
+                Err(e) => Err(Arc::new(WorkerError::Statics(e))),
+            }
         } else {
             static_solution(&model).map_err(|e| Arc::new(WorkerError::Statics(e)))
         }

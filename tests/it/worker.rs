@@ -265,3 +265,42 @@ fn data_that_do_not_fit_come_back_as_a_typed_error_with_its_causes() {
         "{words}"
     );
 }
+
+/// A model above the dense limit with no exact constraint gets its static
+/// solution (on the sparse K), and it carries the chain's whole weight.
+#[test]
+fn a_large_model_gets_its_statics_on_the_sparse_stiffness() {
+    let (worker, _) = spawn_counting();
+    let n = 250;
+    let generation = worker.post(solve_request(chain(n, 1e7)));
+    let deadline = Instant::now() + Duration::from_secs(120);
+    let reply = loop {
+        assert!(Instant::now() < deadline, "no reply");
+        if let Some(r) = worker.recv_timeout(Duration::from_millis(200)) {
+            if r.generation == generation {
+                break r;
+            }
+        }
+    };
+    let Outcome::Solved(s) = reply.outcome else {
+        panic!("expected modes, got {:?}", reply.outcome)
+    };
+    let statics = s
+        .statics
+        .as_ref()
+        .expect("statics were asked for")
+        .as_ref()
+        .expect("a large unconstrained model gets statics");
+    // The first spring holds every body: 250 × 10 kg × g.
+    let first = statics
+        .loads
+        .iter()
+        .find(|l| l.connection == 0)
+        .expect("the ground spring carries load");
+    let weight = n as f64 * 10.0 * 9.80665;
+    assert!(
+        (first.force_n.z.abs() - weight).abs() < 1e-6 * weight,
+        "ground spring carries {} N of {weight} N",
+        first.force_n.z
+    );
+}

@@ -145,6 +145,13 @@ const MARKER_PX: f32 = 7.0;
 const MARKER_EDGE_PX: f32 = 9.5;
 const GIZMO_PX: f32 = 2.5;
 
+/// Connections up to which each end gets a round marker. Above it (a
+/// segmented mirror, a lattice of thousands of tiles) the markers would
+/// cover the plates they sit on and make four of every five line
+/// instances, which a software renderer cannot draw at a frame rate: only
+/// the connection lines are drawn, coloured as usual.
+pub(crate) const MARKERS_UP_TO: usize = 4000;
+
 impl SceneGeometry {
     fn line(&mut self, p0: Vec3, p1: Vec3, width_px: f32, color: Rgba, layer: f32, kind: f32) {
         self.line_on(
@@ -319,6 +326,7 @@ impl SceneGeometry {
             }
         }
         let start = self.lines.len();
+        let markers = scene.connections.len() <= MARKERS_UP_TO;
         for (k, conn) in scene.connections.iter().enumerate() {
             let (color, width) = match coloring {
                 ConnectionColoring::Role => (colors::role_color(conn.role), CONNECTION_PX),
@@ -334,6 +342,9 @@ impl SceneGeometry {
             let end = |side: Option<usize>| Anchored::on(scene, side, conn.point);
             let (a, b) = (end(conn.body_a), end(conn.body_b));
             self.line_on(a, b, width, color, top, KIND_WORLD);
+            if !markers {
+                continue;
+            }
             // The ground end first, so that at rest the body's marker is on top.
             let ends = if conn.body_a.is_none() {
                 [(a, conn.body_a), (b, conn.body_b)]
@@ -523,6 +534,51 @@ mod posing_tests {
                 assert!(close(p, place(m.slot1, m.p1)), "a marker is a point");
                 assert!(close(p, a) || close(p, b));
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod scale_tests {
+    use super::{SceneGeometry, MARKERS_UP_TO};
+    use crate::render::renderer::Layers;
+    use crate::render::scene::{ConnectionColoring, Role, Scene, SceneConnection};
+    use glam::Vec3;
+
+    fn with_connections(count: usize) -> Scene {
+        let c = SceneConnection {
+            name: "c".into(),
+            body_a: None,
+            body_b: None,
+            point: Vec3::ZERO,
+            role: Role::Mount,
+        };
+        Scene {
+            name: "many".into(),
+            bodies: Vec::new(),
+            connections: vec![c; count],
+            bounds_min: Vec3::splat(-1.0),
+            bounds_max: Vec3::splat(1.0),
+            ground_z: -1.0,
+        }
+    }
+
+    /// Up to the limit each connection is a line and four marker dots;
+    /// above it, the line alone.
+    #[test]
+    fn markers_are_left_out_above_the_limit() {
+        let layers = Layers {
+            ground_links: false,
+            ..Layers::default()
+        };
+        for (count, per) in [(MARKERS_UP_TO, 5), (MARKERS_UP_TO + 1, 1)] {
+            let g = SceneGeometry::build(
+                &with_connections(count),
+                ConnectionColoring::Role,
+                &layers,
+                true,
+            );
+            assert_eq!(g.connection_lines.len(), per * count);
         }
     }
 }

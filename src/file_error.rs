@@ -128,6 +128,12 @@ pub struct JsonSyntax {
 /// Parses JSON text into `T`, reporting a failure with the JSON path it
 /// reached (serde_path_to_error) as well as its line and column.
 pub fn parse_json_at_path<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, JsonSyntax> {
+    // Tracking the path costs about as much as the parse itself (an 11 MB
+    // model of 10 000 bodies), and is only needed to explain a failure: a
+    // text that parses is parsed once, plainly.
+    if let Ok(value) = serde_json::from_str(text) {
+        return Ok(value);
+    }
     let de = &mut serde_json::Deserializer::from_str(text);
     serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();

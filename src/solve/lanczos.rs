@@ -6,7 +6,7 @@
 //! separated. A block Krylov space (several start vectors, so that
 //! repeated frequencies of symmetric structures come out together) is
 //! built with full `M`-reorthogonalisation and reduced by Rayleigh–Ritz
-//! after every block. Each Ritz pair's residual in the operator is read
+//! after every block of at least four columns (else every four columns). Each Ritz pair's residual in the operator is read
 //! off the next block before it is normalised (only the newest block's
 //! images leave the space), so the build stops as soon as the wanted pairs
 //! look converged; those are then checked against the original pencil:
@@ -109,9 +109,10 @@ impl Sizes {
     fn new(need: usize, start: usize, room: usize) -> Sizes {
         // Measured on a 10 000-tile lattice whose lowest 20 modes lie
         // within 2 %: keeping twice the wanted pairs at a restart needs a
-        // third of the solves of keeping one and a half times; blocks of
-        // 12 solve nearly as cheaply per column as wider ones and reach
-        // higher Krylov degrees.
+        // third of the block solves of keeping one and a half times, and
+        // blocks of 12 took less solve time in all (2.1 s) than blocks of
+        // 24 (2.5 s): wider blocks cost less per column but reach lower
+        // Krylov degrees.
         let block = if start == 0 { need.clamp(2, 12) } else { start }.min(room);
         let keep = (2 * need).max(need + 4).min(room);
         // Room for the kept vectors, a whole pending block (the residual

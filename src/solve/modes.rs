@@ -5,6 +5,7 @@
 
 use faer::Mat;
 use nalgebra::{SMatrix, Vector3};
+use rayon::prelude::*;
 
 use super::assembly::{assemble, body_mass, ActiveConnection, Assembly};
 use super::eigen::generalized_eigen;
@@ -203,47 +204,67 @@ pub(crate) fn describe_modes(
 ) -> Vec<Mode> {
     let rigid_vectors = rigid_influence(model);
     let rigid_mass: Vec<f64> = rigid_vectors.iter().map(|r| quad(model, r, r)).collect();
-    let mut modes = Vec::with_capacity(entries.len());
-    for e in entries {
-        let shape = e.shape;
-        let lambda = e.eigenvalue;
-        let frequency_hz = frequency_from_eigenvalue(lambda);
-        let rigid_body = e.rigid_body;
-        let strain_energy_fraction = strain_energy(model, connections, &shape, rigid_body);
-        let mut effective_mass_fraction = [0.0; 6];
-        for d in 0..6 {
-            let gamma = quad(model, &shape, &rigid_vectors[d]);
-            if rigid_mass[d] > 0.0 {
-                effective_mass_fraction[d] = gamma * gamma / rigid_mass[d];
-            }
-        }
-        let (kinetic_energy_fraction, motions) = motions(model, &shape);
-        let dominant = motions
-            .first()
-            .map(|m| {
-                format!(
-                    "{}: {}, {:.0} %",
-                    model.bodies[m.body].name,
-                    component_words(m.component),
-                    100.0 * m.component_fraction
-                )
-            })
-            .unwrap_or_default();
-        modes.push(Mode {
-            index: e.index,
-            frequency_hz,
-            eigenvalue: lambda,
-            rigid_body,
-            shape,
-            strain_energy_fraction,
-            kinetic_energy_fraction,
-            effective_mass_fraction,
-            motions,
-            dominant,
-            residual: e.residual,
-        });
+    let one = |e| describe_one(model, connections, &rigid_vectors, &rigid_mass, e);
+    // Each mode is described on its own, so the modes of a large model
+    // share out over the cores (at 10 000 bodies about 9 ms a mode); a
+    // small one's (0.15 ms a mode at 200 bodies) stay on this thread,
+    // where waking the pool would cost more than it saves.
+    if entries.len() * (connections.len() + model.bodies.len()) >= PARALLEL_DESCRIBE_WORK {
+        entries.into_par_iter().map(one).collect()
+    } else {
+        entries.into_iter().map(one).collect()
     }
-    modes
+}
+
+/// Modes × (connections + bodies) above which the descriptions run in
+/// parallel.
+const PARALLEL_DESCRIBE_WORK: usize = 200_000;
+
+/// One mode's frequency, energy fractions, effective masses and motions.
+fn describe_one(
+    model: &Model,
+    connections: &[ActiveConnection],
+    rigid_vectors: &[Vec<f64>],
+    rigid_mass: &[f64],
+    e: ModeEntry,
+) -> Mode {
+    let shape = e.shape;
+    let lambda = e.eigenvalue;
+    let frequency_hz = frequency_from_eigenvalue(lambda);
+    let rigid_body = e.rigid_body;
+    let strain_energy_fraction = strain_energy(model, connections, &shape, rigid_body);
+    let mut effective_mass_fraction = [0.0; 6];
+    for d in 0..6 {
+        let gamma = quad(model, &shape, &rigid_vectors[d]);
+        if rigid_mass[d] > 0.0 {
+            effective_mass_fraction[d] = gamma * gamma / rigid_mass[d];
+        }
+    }
+    let (kinetic_energy_fraction, motions) = motions(model, &shape);
+    let dominant = motions
+        .first()
+        .map(|m| {
+            format!(
+                "{}: {}, {:.0} %",
+                model.bodies[m.body].name,
+                component_words(m.component),
+                100.0 * m.component_fraction
+            )
+        })
+        .unwrap_or_default();
+    Mode {
+        index: e.index,
+        frequency_hz,
+        eigenvalue: lambda,
+        rigid_body,
+        shape,
+        strain_energy_fraction,
+        kinetic_energy_fraction,
+        effective_mass_fraction,
+        motions,
+        dominant,
+        residual: e.residual,
+    }
 }
 
 /// `aᵀ M b` with the block-diagonal body mass matrices.

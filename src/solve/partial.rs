@@ -379,8 +379,9 @@ type NearShift = (ShiftedFactor, Vec<Vec<f64>>, f64);
 /// modes are not crowded, or no shift near them is positive definite).
 ///
 /// One Krylov space at the far shift gives Ritz values `l₁ ≤ … ≤ l_w`,
-/// each at least the eigenvalue of its rank. The shift tried first lies a
-/// tenth of the spread `l_w − l₁` below `l₁`; an `LLᵀ` exists only for a
+/// each at least the eigenvalue of its rank. The shift tried first lies
+/// 3 % of the spread `l_w − l₁` or 5 % of `l₁` below `l₁`, whichever is
+/// further; an `LLᵀ` exists only for a
 /// shift below the lowest eigenvalue, so a failed factorisation moves the
 /// shift four times as far down, up to three times. Returns the shift too.
 fn near_shift(
@@ -409,7 +410,12 @@ fn near_shift(
     }
     let spread = (lw - l1).max(1e-3 * l1);
     let start: Vec<Vec<f64>> = ritz.iter().take(12).map(|p| p.vector.clone()).collect();
-    let mut below = 0.03 * spread;
+    // The probe's lowest Ritz value is a few per cent above the lowest
+    // eigenvalue when the modes crowd (2.5 % on the 10 000-tile lattice),
+    // and a shift anywhere within the lowest tenth converges about as
+    // fast (measured from 0.1 % to 10 % below): start 5 % below it, so
+    // that the first `LLᵀ` is not a failed one.
+    let mut below = (0.03 * spread).max(0.05 * l1);
     for _ in 0..4 {
         let sigma = l1 - below;
         if sigma <= 0.0 {

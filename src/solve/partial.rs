@@ -193,9 +193,18 @@ fn sparse_selected(
         }
         _ => None,
     };
-    let (factor, warm_start, shift) = match reused {
-        Some((f, s)) => (f, warm_start, Some(s)),
-        None => {
+    // A cold solve of a grounded model first tries a shift just below the
+    // Rayleigh–Ritz value of the whole model's rigid motions on its mounts.
+    let cold = rigid.is_empty() && warm_start.is_empty() && reused.is_none();
+    let guessed = if cold && wanted > 0 {
+        guessed_shift(model, sys, &pencil, &symbolic)
+    } else {
+        None
+    };
+    let (factor, warm_start, shift) = match (reused, guessed) {
+        (Some((f, s)), _) => (f, warm_start, Some(s)),
+        (None, Some((f, start, s))) => (f, start, Some(s)),
+        (None, None) => {
             let far_factor = pencil.factor_llt(&symbolic, sigma)?;
             // Seen from far below, the lowest modes of a large assembly of
             // alike parts crowd together (θ = 1/(λ − σ) nearly equal) and
@@ -429,6 +438,61 @@ fn near_shift(
     Ok(None)
 }
 
+/// A near shift found without a Krylov probe, with its factor and the
+/// vectors to start from, or `None` when the guess fails.
+///
+/// The lowest mode of an assembly on its mounts (an optical table on its
+/// isolators, a bench of tiles on their legs) is close to a rigid motion
+/// of the whole on them. The lowest Rayleigh–Ritz value `u` of the pencil
+/// on the span of the six rigid motions is at least the lowest eigenvalue
+/// `λ₁`; the first of `0.9 u` and `0.75 u` at which `K − σ M` has an
+/// `LLᵀ` lies in `[0.75 λ₁, λ₁)`, about as near as the probe would place
+/// it, and the rigid motions are the start. A structure whose lowest mode
+/// is local (a light part on a soft flexure) has `λ₁` far below `u`: both
+/// factorisations fail, and the caller probes from the far shift instead.
+/// Fractions of the rigid motions' Rayleigh–Ritz value tried as shifts,
+/// in turn. The lowest eigenvalue of the irregular tile lattices lies at
+/// 0.88 (63 tiles), 0.89 (200), 0.92 (1 000) and 0.92 (10 000) of it, and a
+/// shift up to 15 % below the lowest mode converges about as fast as one
+/// just below; a failed `LLᵀ` costs a third of a successful one or less
+/// (0.11 s against 0.28 s at 10 000 tiles).
+const GUESS_FRACTIONS: [f64; 2] = [0.9, 0.75];
+
+fn guessed_shift(
+    model: &Model,
+    sys: &SparseSystem,
+    pencil: &Pencil,
+    symbolic: &Arc<SymbolicCholesky<usize>>,
+) -> Option<NearShift> {
+    let basis = rigid_basis(model, sys);
+    if basis.is_empty() {
+        return None;
+    }
+    let kv: Vec<Vec<f64>> = basis
+        .iter()
+        .map(|v| {
+            let mut y = vec![0.0; v.len()];
+            sparse_matvec(&sys.stiffness, v, &mut y);
+            y
+        })
+        .collect();
+    let k = basis.len();
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    let reduced = faer::Mat::<f64>::from_fn(k, k, |i, j| {
+        0.5 * (dot(&basis[i], &kv[j]) + dot(&basis[j], &kv[i]))
+    });
+    let evd = reduced.self_adjoint_eigen(faer::Side::Lower).ok()?;
+    let u = evd.S()[0];
+    if !(u.is_finite() && u > 0.0) {
+        return None;
+    }
+    GUESS_FRACTIONS.iter().find_map(|fraction| {
+        let sigma = fraction * u;
+        let factor = pencil.factor_llt(symbolic, sigma).ok()?;
+        Some((factor, basis.clone(), sigma))
+    })
+}
+
 /// A shift just below the lowest eigenvalue, rad²/s² (within 1e-7
 /// relative, by bisection on Sturm counts from `1e-12 · scale` up), or
 /// `None` when an eigenvalue lies below `1e-12 · scale` (a mechanism).
@@ -499,6 +563,32 @@ pub(crate) fn diagonal_ratio_max(sys: &SparseSystem) -> f64 {
 /// The six rigid motions of a floating model, `M`-orthonormalised, as
 /// exact modes of eigenvalue 0 (their residual is `‖K r‖`, rounding).
 fn exact_rigid_modes(model: &Model, sys: &SparseSystem) -> Vec<EigenPair> {
+    let k_norm = norm_one(&sys.stiffness).max(f64::MIN_POSITIVE);
+    rigid_basis(model, sys)
+        .into_iter()
+        .map(|v| {
+            let mut kv = vec![0.0; v.len()];
+            sparse_matvec(&sys.stiffness, &v, &mut kv);
+            let r = kv.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let vn = v
+                .iter()
+                .map(|x| x * x)
+                .sum::<f64>()
+                .sqrt()
+                .max(f64::MIN_POSITIVE);
+            EigenPair {
+                value: 0.0,
+                vector: v,
+                residual: r / (k_norm * vn),
+            }
+        })
+        .collect()
+}
+
+/// The whole model's six rigid motions on the reduced coordinates,
+/// `M`-orthonormalised (those that the reduction leaves without mass
+/// dropped).
+fn rigid_basis(model: &Model, sys: &SparseSystem) -> Vec<Vec<f64>> {
     let mut out: Vec<(Vec<f64>, Vec<f64>)> = Vec::new();
     for r in rigid_influence(model) {
         let mut v = sys.restrict(&r);
@@ -523,25 +613,7 @@ fn exact_rigid_modes(model: &Model, sys: &SparseSystem) -> Vec<EigenPair> {
             out.push((v, mv));
         }
     }
-    let k_norm = norm_one(&sys.stiffness).max(f64::MIN_POSITIVE);
-    out.into_iter()
-        .map(|(v, _)| {
-            let mut kv = vec![0.0; v.len()];
-            sparse_matvec(&sys.stiffness, &v, &mut kv);
-            let r = kv.iter().map(|x| x * x).sum::<f64>().sqrt();
-            let vn = v
-                .iter()
-                .map(|x| x * x)
-                .sum::<f64>()
-                .sqrt()
-                .max(f64::MIN_POSITIVE);
-            EigenPair {
-                value: 0.0,
-                vector: v,
-                residual: r / (k_norm * vn),
-            }
-        })
-        .collect()
+    out.into_iter().map(|(v, _)| v).collect()
 }
 
 /// The shifted factor is rebuilt for every solve; exposed for benchmarks
@@ -550,4 +622,60 @@ pub fn kernel_factor(sys: &SparseSystem, sigma: f64) -> Result<ShiftedFactor, So
     let pencil = Pencil::of_system(sys);
     let symbolic = pencil.analyse()?;
     pencil.factor_llt(&symbolic, sigma)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::synthetic::lattice;
+
+    fn guess_and_lowest(model: &Model) -> (Option<f64>, f64) {
+        let sys = assemble_sparse(model).unwrap();
+        let pencil = Pencil::of_system(&sys);
+        let symbolic = pencil.analyse().unwrap();
+        let guess = guessed_shift(model, &sys, &pencil, &symbolic).map(|(_, _, s)| s);
+        (guess, solve(model).unwrap().modes[0].eigenvalue)
+    }
+
+    #[test]
+    fn the_guessed_shift_of_a_bench_on_legs_lies_within_a_quarter_below_the_lowest_mode() {
+        for (nx, ny) in [(20, 10), (9, 7)] {
+            let (guess, lambda1) = guess_and_lowest(&lattice(nx, ny, true));
+            let sigma = guess.expect("a lattice on its legs gets a guessed shift");
+            assert!(
+                sigma < lambda1 && sigma >= 0.75 * lambda1,
+                "{nx}×{ny}: σ {sigma} λ₁ {lambda1}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_guessed_shift_is_exact_for_one_tile_and_never_above_the_lowest_mode() {
+        // A single tile: the rigid motions span every mode, so the guess
+        // is 0.9 λ₁ exactly.
+        let (guess, lambda1) = guess_and_lowest(&lattice(1, 1, true));
+        let sigma = guess.unwrap();
+        assert!(
+            (sigma / lambda1 - 0.9).abs() < 1e-9,
+            "σ {sigma} λ₁ {lambda1}"
+        );
+        // Soft legs and links, one stiff leg: whatever is guessed, a shift
+        // with an `LLᵀ` lies below the lowest mode.
+        let mut model = lattice(5, 4, true);
+        for c in &mut model.connections {
+            if let crate::model::StiffnessForm::Diagonal { k, .. } = &mut c.stiffness {
+                k.iter_mut().for_each(|x| *x *= 1e-6);
+            }
+        }
+        let tile = &mut model.connections[0];
+        tile.stiffness = crate::model::StiffnessForm::Diagonal {
+            k: vec![1e9, 1e9, 1e9],
+            axes: None,
+        };
+        let (guess, lambda1) = guess_and_lowest(&model);
+        assert!(
+            guess.is_none_or(|s| s < lambda1),
+            "σ {guess:?} λ₁ {lambda1}"
+        );
+    }
 }

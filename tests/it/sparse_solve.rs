@@ -169,3 +169,46 @@ fn sparse_matrices_are_exactly_symmetric_and_match_the_dense_assembly() {
         }
     }
 }
+
+/// A lattice with a light sensor on a soft mount on one tile: its lowest
+/// mode is local, far below the rigid motions of the whole on the legs.
+fn lattice_with_a_sensor() -> Model {
+    use modescope::model::{Body, Connection, Surface};
+    use nalgebra::{Matrix3, Vector3};
+    let mut model = lattice(6, 5, true);
+    let com = Vector3::new(0.0, 0.0, 0.4);
+    model.bodies.push(Body {
+        name: "sensor".into(),
+        mass_kg: 0.05,
+        com,
+        inertia: Matrix3::identity() * 1e-5,
+        surfaces: vec![Surface {
+            center: com,
+            half_u: Vector3::new(0.01, 0.0, 0.0),
+            half_v: Vector3::new(0.0, 0.01, 0.0),
+        }],
+    });
+    model.connections.push(Connection {
+        name: "sensor_mount".into(),
+        body_a: Some(0),
+        body_b: Some(model.bodies.len() - 1),
+        point: com,
+        role: None,
+        stiffness: StiffnessForm::Diagonal {
+            k: vec![50.0, 50.0, 50.0, 0.1, 0.1, 0.1],
+            axes: None,
+        },
+        loss_factor: None,
+    });
+    model
+}
+
+#[test]
+fn a_local_mode_far_below_the_assembly_is_found_with_the_rest() {
+    let model = lattice_with_a_sensor();
+    let dense = solve(&model).unwrap();
+    // 5 Hz against the lattice's 37 Hz: the shift guessed from the whole
+    // model's rigid motions lies above it, and the solve must not lose it.
+    assert!(dense.modes[0].frequency_hz < 0.2 * dense.modes[6].frequency_hz);
+    assert_same_lowest(&model, 20);
+}

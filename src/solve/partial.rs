@@ -3,6 +3,12 @@
 //! block Lanczos on the sparse pencil, with a Sturm count proving none is
 //! missing.
 //!
+//! The shift. The lowest modes converge fastest from a shift just below
+//! them: a cold solve of a grounded model tries one below the Rayleigh–Ritz
+//! value of the whole model's rigid motions (`guessed_shift`), else probes
+//! one Krylov space from far below and places the shift from its Ritz
+//! values (`near_shift`); a warm re-solve keeps the last shift.
+//!
 //! Rigid-body modes. A model with no acting ground connection floats: its
 //! six rigid motions (translations, and rotations about the centre of
 //! mass) are exact null vectors of `K`, so they are taken as exact modes

@@ -461,6 +461,7 @@ mod posing_tests {
             bounds_min: Vec3::new(-0.5, -0.5, 0.0),
             bounds_max: Vec3::new(1.5, 1.0, 1.0),
             ground_z: -0.2,
+            displacement_cache: Default::default(),
         }
     }
 
@@ -560,6 +561,7 @@ mod scale_tests {
             bounds_min: Vec3::splat(-1.0),
             bounds_max: Vec3::splat(1.0),
             ground_z: -1.0,
+            displacement_cache: Default::default(),
         }
     }
 

@@ -11,6 +11,8 @@
 //! exp([r]×)(p − com)` (Rodrigues), so large display amplitudes rotate the
 //! plates instead of shearing them.
 
+use std::sync::Mutex;
+
 use glam::{Mat3, Vec3};
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
@@ -140,6 +142,39 @@ pub struct Scene {
     pub bounds_max: Vec3,
     /// Height of the ground grid, m: a little under the lowest point.
     pub ground_z: f32,
+    /// The last shape's largest point displacement, so that the poses of
+    /// every frame of one mode need not rescan every drawn point.
+    pub displacement_cache: DisplacementCache,
+}
+
+/// The largest point displacement of the shape last asked for, keyed by
+/// a hash of the shape's values: the animation asks for the same shape
+/// every frame, and the scan over every plate corner and connection point
+/// is the costliest part of a large model's poses. Not part of what a
+/// scene is: clones start empty and every two caches compare equal.
+#[derive(Debug, Default)]
+pub struct DisplacementCache(Mutex<Option<(u64, f64)>>);
+
+impl Clone for DisplacementCache {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
+}
+
+impl PartialEq for DisplacementCache {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+/// FNV-1a over the bits of the values and their count.
+fn shape_hash(shape: &[f64]) -> u64 {
+    let mut h = 0xcbf2_9ce4_8422_2325_u64 ^ shape.len() as u64;
+    for x in shape {
+        h ^= x.to_bits();
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
 }
 
 fn v3(v: &Vector3<f64>) -> Vec3 {
@@ -266,6 +301,7 @@ impl Scene {
             bounds_min: lo,
             bounds_max: hi,
             ground_z,
+            displacement_cache: DisplacementCache::default(),
         }
     }
 
@@ -290,6 +326,23 @@ impl Scene {
     /// over bodies and one over connections, so that a 10 000-body model
     /// costs a frame milliseconds, not a body-by-connection scan.
     pub fn max_point_displacement(&self, shape: &[f64]) -> f64 {
+        let key = shape_hash(shape);
+        let mut cache = self
+            .displacement_cache
+            .0
+            .lock()
+            .unwrap_or_else(|e| e.into_inner());
+        if let Some((k, max)) = *cache {
+            if k == key {
+                return max;
+            }
+        }
+        let max = self.scan_point_displacement(shape);
+        *cache = Some((key, max));
+        max
+    }
+
+    fn scan_point_displacement(&self, shape: &[f64]) -> f64 {
         let n = self.bodies.len().min(shape.len() / 6);
         let motion = |i: usize| {
             let q = &shape[6 * i..6 * i + 6];
@@ -384,6 +437,23 @@ impl Scene {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_cached_largest_displacement_follows_the_shape() {
+        let model = crate::model::synthetic::lattice(4, 3, true);
+        let scene = Scene::from_model(&model);
+        let n = 6 * model.bodies.len();
+        let a: Vec<f64> = (0..n).map(|i| ((i as f64) * 0.37).sin()).collect();
+        let mut b = a.clone();
+        b[7] += 3.0;
+        for shape in [&a, &a, &b, &a] {
+            let cached = scene.max_point_displacement(shape);
+            assert_eq!(cached, scene.scan_point_displacement(shape));
+        }
+        assert!(scene.max_point_displacement(&b) > scene.max_point_displacement(&a));
+        // A copy of the scene is the same scene, whatever its cache holds.
+        assert_eq!(scene.clone(), scene);
+    }
 
     #[test]
     fn inertia_box_recovers_the_box() {

@@ -6,14 +6,15 @@
 //! load by the minimum-norm rule).
 
 use faer::linalg::solvers::Solve;
+use faer::sparse::SparseColMat;
 use faer::{Mat, Side};
 use nalgebra::Vector3;
 
 use super::assembly::assemble;
 use super::partial::{diagonal_ratio_max, DENSE_MAX_DOF};
 use super::reduce::{null_space, project};
-use super::shifted::Pencil;
-use super::sparse_assembly::{assemble_sparse, SparseAssemblyError};
+use super::shifted::{Pencil, ShiftedFactor};
+use super::sparse_assembly::{assemble_sparse, sparse_matvec, SparseAssemblyError};
 use super::SolveError;
 use crate::model::Model;
 
@@ -142,19 +143,17 @@ pub fn sparse_static_solution(model: &Model) -> Result<Option<StaticSolution>, S
     // A motion with (next to) no stiffness is an eigenvalue below a tiny
     // shift, where no LLᵀ exists: the dense path's pivot test, sparsely.
     let tiny = 1e-13 * diagonal_ratio_max(&sys);
-    if pencil.factor_llt(&symbolic, tiny).is_err() {
+    let Ok(factor) = pencil.factor_llt(&symbolic, tiny) else {
         return Err(mechanism(model, &Mat::zeros(0, 0)));
-    }
-    let factor = pencil.factor_llt(&symbolic, 0.0)?;
+    };
     let n = sys.full_dof;
-    let mut q = Mat::<f64>::zeros(n, 1);
+    let mut weight = vec![0.0; n];
     for (i, b) in model.bodies.iter().enumerate() {
         for k in 0..3 {
-            q[(6 * i + k, 0)] = b.mass_kg * model.gravity[k];
+            weight[6 * i + k] = b.mass_kg * model.gravity[k];
         }
     }
-    factor.solve_in_place(q.as_mut())?;
-    let qv: Vec<f64> = (0..n).map(|i| q[(i, 0)]).collect();
+    let qv = refined_solve(&factor, &sys.stiffness, &weight)?;
     let loads = sys
         .connections
         .iter()
@@ -176,6 +175,37 @@ pub fn sparse_static_solution(model: &Model) -> Result<Option<StaticSolution>, S
         })
         .collect();
     Ok(Some(StaticSolution { deflection, loads }))
+}
+
+/// `K q = f` from the factor of `K − σ M` at the mechanism test's tiny
+/// shift, by iterative refinement on `K` itself: each step removes all
+/// but `σ / λ₁` of the error (below 1e-10 for any model that passed the
+/// test with room), so the answer is `K⁻¹ f` to rounding without a second
+/// factorisation of `K` alone.
+fn refined_solve(
+    factor: &ShiftedFactor,
+    k: &SparseColMat<usize, f64>,
+    f: &[f64],
+) -> Result<Vec<f64>, SolveError> {
+    let n = f.len();
+    let solve = |rhs: &[f64]| -> Result<Vec<f64>, SolveError> {
+        let mut x = Mat::<f64>::from_fn(n, 1, |i, _| rhs[i]);
+        factor.solve_in_place(x.as_mut())?;
+        Ok((0..n).map(|i| x[(i, 0)]).collect())
+    };
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let mut q = solve(f)?;
+    let mut kq = vec![0.0; n];
+    for _ in 0..4 {
+        sparse_matvec(k, &q, &mut kq);
+        let r: Vec<f64> = f.iter().zip(&kq).map(|(f, kq)| f - kq).collect();
+        let dq = solve(&r)?;
+        q.iter_mut().zip(&dq).for_each(|(q, d)| *q += d);
+        if norm(&dq) <= 1e-12 * norm(&q) {
+            break;
+        }
+    }
+    Ok(q)
 }
 
 /// Minimum-norm `λ` with `Cᵀ λ = r`.

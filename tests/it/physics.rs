@@ -379,7 +379,7 @@ fn large_statics_on_the_sparse_stiffness_match_the_dense_solution() {
         .fold(0.0_f64, |a, x| a.max(x.abs()));
     for (a, b) in sparse.deflection.iter().zip(&dense.deflection) {
         for k in 0..6 {
-            assert!((a[k] - b[k]).abs() <= 1e-9 * big, "{a:?} vs {b:?}");
+            assert!((a[k] - b[k]).abs() <= 1e-12 * big, "{a:?} vs {b:?}");
         }
     }
     assert_eq!(sparse.loads.len(), dense.loads.len());

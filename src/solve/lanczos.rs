@@ -6,10 +6,11 @@
 //! separated. A block Krylov space (several start vectors, so that
 //! repeated frequencies of symmetric structures come out together) is
 //! built with full `M`-reorthogonalisation and reduced by Rayleigh–Ritz
-//! after every block of at least four columns (else every four columns). Each Ritz pair's residual in the operator is read
-//! off the next block before it is normalised (only the newest block's
-//! images leave the space), so the build stops as soon as the wanted pairs
-//! look converged; those are then checked against the original pencil:
+//! after every block of at least four columns (else every four columns).
+//! Each Ritz pair's residual in the operator is read off the next block
+//! before it is normalised (only the newest block's images leave the
+//! space), so the build stops as soon as the wanted pairs look converged;
+//! those are then checked against the original pencil:
 //! the normwise backward error `‖Kφ − λMφ‖ / ((‖K‖₁ + |λ|‖M‖₁)‖φ‖)` is the
 //! certified residual kept with the mode. A full space is thick-restarted:
 //! the best Ritz vectors (the wanted and a few more) stay, with their

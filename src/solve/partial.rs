@@ -492,11 +492,11 @@ fn guessed_shift(
     if !(u.is_finite() && u > 0.0) {
         return None;
     }
-    GUESS_FRACTIONS.iter().find_map(|fraction| {
+    let (factor, sigma) = GUESS_FRACTIONS.iter().find_map(|fraction| {
         let sigma = fraction * u;
-        let factor = pencil.factor_llt(symbolic, sigma).ok()?;
-        Some((factor, basis.clone(), sigma))
-    })
+        pencil.factor_llt(symbolic, sigma).ok().map(|f| (f, sigma))
+    })?;
+    Some((factor, basis, sigma))
 }
 
 /// A shift just below the lowest eigenvalue, rad²/s² (within 1e-7

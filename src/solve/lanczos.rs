@@ -75,7 +75,25 @@ pub fn lowest_pairs(
     deflated: &[Vec<f64>],
     start: &[Vec<f64>],
 ) -> Result<Vec<EigenPair>, SolveError> {
-    let mut pairs = cycles(p, wanted, deflated, start, MAX_CYCLES)?;
+    lowest_pairs_watched(p, wanted, deflated, start, &mut |_, _| {})
+}
+
+/// What a running solve shows after each Rayleigh–Ritz step: the Ritz
+/// values of the wanted pairs (`λ`, rad²/s², ascending; each at least the
+/// eigenvalue of its rank and never rising as the space grows) and the
+/// largest of their residual estimates (relative to `θ`). A caller can
+/// start work that needs the converged values early from it.
+pub type Watch<'w> = &'w mut dyn FnMut(&[f64], f64);
+
+/// As [`lowest_pairs`], showing `watch` each Rayleigh–Ritz step.
+pub fn lowest_pairs_watched(
+    p: &LanczosProblem<'_>,
+    wanted: usize,
+    deflated: &[Vec<f64>],
+    start: &[Vec<f64>],
+    watch: Watch<'_>,
+) -> Result<Vec<EigenPair>, SolveError> {
+    let mut pairs = cycles(p, wanted, deflated, start, MAX_CYCLES, watch)?;
     pairs.retain(|pair| pair.residual <= RESIDUAL_TOLERANCE);
     pairs.sort_by(|a, b| a.value.total_cmp(&b.value));
     Ok(pairs)
@@ -92,7 +110,7 @@ pub fn probe(
     deflated: &[Vec<f64>],
     start: &[Vec<f64>],
 ) -> Result<Vec<EigenPair>, SolveError> {
-    let mut pairs = cycles(p, wanted, deflated, start, 1)?;
+    let mut pairs = cycles(p, wanted, deflated, start, 1, &mut |_, _| {})?;
     pairs.sort_by(|a, b| a.value.total_cmp(&b.value));
     Ok(pairs)
 }
@@ -135,6 +153,7 @@ fn cycles(
     deflated: &[Vec<f64>],
     start: &[Vec<f64>],
     max_cycles: usize,
+    watch: Watch<'_>,
 ) -> Result<Vec<EigenPair>, SolveError> {
     let n = p.k.ncols();
     let room = n.saturating_sub(deflated.len());
@@ -177,9 +196,9 @@ fn cycles(
             pending.project(p, &locked, &space);
             continue;
         }
-        space.add_images(p, added)?;
-        pending = Pending::new(space.newest_images(added));
-        pending.project(p, &locked, &space);
+        let (images, on_space) = space.add_images(p, added)?;
+        pending = Pending::new(images);
+        pending.project_known(p, &locked, &space, Some(on_space));
         let exhausted = space.len >= room;
         let full = space.len + pending.cols() > sizes.max_dim;
         // Rayleigh–Ritz after every few columns: a narrow block (the
@@ -191,6 +210,11 @@ fn cycles(
         since_check = 0;
         let ritz = space.ritz()?;
         let estimates = pending.residual_estimates(&ritz, added, need);
+        let lambdas: Vec<f64> = ritz.theta[..need.min(ritz.theta.len())]
+            .iter()
+            .map(|&t| p.factor.sigma + 1.0 / t)
+            .collect();
+        watch(&lambdas, estimates.iter().copied().fold(0.0, f64::max));
         if exhausted || !trust_estimates || estimates.iter().all(|&e| e <= screen) {
             let pairs = space.certified_ritz_from(p, &ritz, need);
             if exhausted || pairs.iter().all(|q| q.residual <= RESIDUAL_TOLERANCE) {
@@ -284,13 +308,37 @@ impl Pending {
     /// projection (the projected part and the removed coefficients are
     /// `M`-orthogonal, so no product with `M` is needed for it).
     fn project(&mut self, p: &LanczosProblem<'_>, locked: &Locked, space: &Space) {
+        self.project_known(p, locked, space, None);
+    }
+
+    /// As [`Pending::project`], with the first pass's coefficients on the
+    /// space already known (`(M V)ᵀ w`: for the images of the newest
+    /// block they are its columns of `T`, so the space is read once less).
+    fn project_known(
+        &mut self,
+        p: &LanczosProblem<'_>,
+        locked: &Locked,
+        space: &Space,
+        known: Option<Mat<f64>>,
+    ) {
         let (n, b) = (self.w.nrows(), self.w.ncols());
         let k = space.len;
         let mut on_locked = Mat::<f64>::zeros(locked.v.ncols(), b);
         let mut on_space = Mat::<f64>::zeros(k, b);
+        let mut known = known.filter(|h| h.nrows() == k && h.ncols() == b);
         for _ in 0..2 {
             on_locked += project_out(&mut self.w, locked.v.as_ref(), locked.mv.as_ref());
-            on_space += project_out(&mut self.w, space.v.get(.., 0..k), space.mv.get(.., 0..k));
+            let v = space.v.get(.., 0..k);
+            on_space += match known.take() {
+                // The locked vectors are M-orthogonal to the space, so
+                // taking them out first leaves these coefficients as they
+                // were (the second pass mops up the rounding).
+                Some(h) => {
+                    subtract_combination(&mut self.w, v, h.as_ref());
+                    h
+                }
+                None => project_out(&mut self.w, v, space.mv.get(.., 0..k)),
+            };
         }
         self.mw = Mat::zeros(n, b);
         for j in 0..b {
@@ -358,8 +406,17 @@ fn project_out(w: &mut Mat<f64>, v: faer::MatRef<'_, f64>, mv: faer::MatRef<'_, 
         1.0,
         par,
     );
-    matmul(w.as_mut(), Accum::Add, v, h.as_ref(), -1.0, par);
+    subtract_combination(w, v, h.as_ref());
     h
+}
+
+/// `w ← w − V h`.
+fn subtract_combination(w: &mut Mat<f64>, v: faer::MatRef<'_, f64>, h: faer::MatRef<'_, f64>) {
+    if v.ncols() == 0 || w.ncols() == 0 {
+        return;
+    }
+    let par = parallelism(w.nrows() * v.ncols());
+    matmul(w.as_mut(), Accum::Add, v, h, -1.0, par);
 }
 
 /// Threads only for products big enough to pay for the hand-offs (below
@@ -372,12 +429,12 @@ fn parallelism(entries: usize) -> faer::Par {
     }
 }
 
-/// An `M`-orthonormal basis `V` with `M V`, `A V` and the Rayleigh
-/// quotient `T = (M V)ᵀ A V`.
+/// An `M`-orthonormal basis `V` with `M V` and the Rayleigh quotient
+/// `T = (M V)ᵀ A V` (the images `A V` are needed only once, as the next
+/// block, so they are not kept).
 struct Space {
     v: Mat<f64>,
     mv: Mat<f64>,
-    av: Mat<f64>,
     t: Mat<f64>,
     len: usize,
 }
@@ -394,7 +451,6 @@ impl Space {
         Space {
             v: Mat::zeros(n, max_dim),
             mv: Mat::zeros(n, max_dim),
-            av: Mat::zeros(n, max_dim),
             t: Mat::zeros(max_dim, max_dim),
             len: 0,
         }
@@ -417,12 +473,16 @@ impl Space {
     }
 
     /// `A V` for the newest `added` columns (one block solve) and their
-    /// rows and columns of `T`.
-    fn add_images(&mut self, p: &LanczosProblem<'_>, added: usize) -> Result<(), SolveError> {
+    /// rows and columns of `T`; returns the images and their columns of
+    /// `T` (`(M V)ᵀ A V_new`, the images' coordinates on the space).
+    fn add_images(
+        &mut self,
+        p: &LanczosProblem<'_>,
+        added: usize,
+    ) -> Result<(Mat<f64>, Mat<f64>), SolveError> {
         let (first, len) = (self.len - added, self.len);
         let mut block = self.mv.get(.., first..len).to_owned();
         p.factor.solve_in_place(block.as_mut())?;
-        self.av.get_mut(.., first..len).copy_from(block.as_ref());
         let mut cols = Mat::<f64>::zeros(len, added);
         matmul(
             cols.as_mut(),
@@ -449,11 +509,7 @@ impl Space {
                 self.t[(a, i)] = self.t[(i, a)];
             }
         }
-        Ok(())
-    }
-
-    fn newest_images(&self, added: usize) -> Mat<f64> {
-        self.av.get(.., self.len - added..self.len).to_owned()
+        Ok((block, cols))
     }
 
     /// Rayleigh–Ritz on the space.
@@ -505,13 +561,13 @@ impl Space {
     }
 
     /// Thick restart: the space becomes its `keep` best Ritz vectors, with
-    /// their `M` and `A` images, and `T` their Ritz values.
+    /// their `M` images, and `T` their Ritz values.
     fn compress(&mut self, ritz: &Ritz, keep: usize) {
         let k = self.len;
         let keep = keep.min(k);
         let z = ritz.z.get(.., 0..keep);
         let par = parallelism(self.v.nrows() * k);
-        for m in [&mut self.v, &mut self.mv, &mut self.av] {
+        for m in [&mut self.v, &mut self.mv] {
             let mut kept = Mat::<f64>::zeros(m.nrows(), keep);
             matmul(kept.as_mut(), Accum::Replace, m.get(.., 0..k), z, 1.0, par);
             m.get_mut(.., 0..keep).copy_from(kept.as_ref());

@@ -23,7 +23,9 @@ use std::sync::Arc;
 
 use faer::sparse::linalg::cholesky::SymbolicCholesky;
 
-use super::lanczos::{lowest_pairs, probe, EigenPair, LanczosProblem, RESIDUAL_TOLERANCE};
+use super::lanczos::{
+    lowest_pairs, lowest_pairs_watched, probe, EigenPair, LanczosProblem, RESIDUAL_TOLERANCE,
+};
 use super::modes::{describe_modes, rigid_influence, ModeEntry, SolverReport};
 use super::shifted::{Pencil, ShiftedFactor};
 use super::sparse_assembly::{
@@ -353,20 +355,26 @@ impl SturmCheck<'_> {
     ) -> Result<(Vec<EigenPair>, Option<f64>), SolveError> {
         let mut pairs: Vec<EigenPair> = rigid.to_vec();
         let elastic_wanted = wanted.saturating_sub(rigid.len());
-        pairs.extend(lowest_pairs(
-            problem,
-            elastic_wanted,
-            rigid_vecs,
-            warm_start,
-        )?);
+        let (found, early) =
+            self.lowest_with_early_count(problem, elastic_wanted, rigid_vecs, warm_start)?;
+        pairs.extend(found);
+        pairs.sort_by(|a, b| a.value.total_cmp(&b.value));
+        if let Some((point, Some(expected))) = early {
+            let below = pairs.iter().filter(|p| p.value < point).count();
+            if below == expected && below >= wanted {
+                return Ok((pairs, Some(point)));
+            }
+        }
         let mut checked_below = None;
         for _ in 0..6 {
             pairs.sort_by(|a, b| a.value.total_cmp(&b.value));
             let Some(last) = pairs.get(wanted.saturating_sub(1)).map(|p| p.value) else {
                 break;
             };
-            let margin = 1e-7 * last.abs() + 1e-12 * self.lambda_scale;
-            let point = self.lambda_max.unwrap_or(last + margin).max(last + margin);
+            let point = self
+                .lambda_max
+                .unwrap_or(last + self.margin(last))
+                .max(last + self.margin(last));
             let expected = count(self.pencil, self.symbolic, point)?;
             let found = pairs.iter().filter(|p| p.value < point).count();
             if expected <= found {
@@ -383,7 +391,76 @@ impl SturmCheck<'_> {
         pairs.sort_by(|a, b| a.value.total_cmp(&b.value));
         Ok((pairs, checked_below))
     }
+
+    /// How far above the last wanted eigenvalue the count is taken,
+    /// rad²/s² (the count must not land on it).
+    fn margin(&self, last: f64) -> f64 {
+        1e-7 * last.abs() + 1e-12 * self.lambda_scale
+    }
+
+    /// The lowest `wanted` pairs off `deflated`, and, for the lowest modes
+    /// of a large model, a Sturm count taken while the solve finishes:
+    /// once the Ritz values have settled (residual estimates below
+    /// [`EARLY_COUNT_ESTIMATE`]), the `LDLᵀ` at just above the last wanted
+    /// one runs on a thread of its own. Ritz values only fall as the space
+    /// grows, so that point stays above the converged eigenvalue; the
+    /// caller still checks that the count matches what was found below it.
+    /// Returns the point (rad²/s²) and its count, if one was started.
+    fn lowest_with_early_count(
+        &self,
+        problem: &LanczosProblem<'_>,
+        wanted: usize,
+        deflated: &[Vec<f64>],
+        start: &[Vec<f64>],
+    ) -> Result<(Vec<EigenPair>, EarlyCount), SolveError> {
+        let beside = self.lambda_max.is_none()
+            && wanted > 0
+            && self.pencil.dim() >= EARLY_COUNT_MIN_DOF
+            && rayon::current_num_threads() > 1;
+        if !beside {
+            return Ok((lowest_pairs(problem, wanted, deflated, start)?, None));
+        }
+        let (pencil, symbolic) = (self.pencil, self.symbolic);
+        let counted = std::sync::OnceLock::new();
+        let mut point = None;
+        // Inside the pool, the count is a task of its own: one worker
+        // factors while the other carries the solve's parallel parts
+        // (a thread outside the pool would make three on two cores, and
+        // each split of the solve would wait on a descheduled half).
+        let found = rayon::scope(|scope| {
+            let counted = &counted;
+            let mut watch = |lambdas: &[f64], estimate: f64| {
+                let Some(&last) = lambdas.get(wanted - 1) else {
+                    return;
+                };
+                if point.is_some() || estimate > EARLY_COUNT_ESTIMATE || !last.is_finite() {
+                    return;
+                }
+                let at = last + self.margin(last);
+                point = Some(at);
+                scope.spawn(move |_| {
+                    let _ =
+                        counted.set(count_with(pencil, symbolic, at, Some(faer::Par::Seq)).ok());
+                });
+            };
+            lowest_pairs_watched(problem, wanted, deflated, start, &mut watch)
+        })?;
+        let early = point.map(|at| (at, counted.into_inner().flatten()));
+        Ok((found, early))
+    }
 }
+
+/// A Sturm count taken beside the solve: the point, rad²/s², and the
+/// count (`None`: it failed, and the caller counts again).
+type EarlyCount = Option<(f64, Option<usize>)>;
+
+/// The largest residual estimate at which the Ritz values are trusted to
+/// place the early Sturm count: their error is of the order of its
+/// square, far below the count's margin above the last wanted value.
+const EARLY_COUNT_ESTIMATE: f64 = 1e-4;
+
+/// Below this order a count costs less than the thread it would run on.
+const EARLY_COUNT_MIN_DOF: usize = 6000;
 
 /// A factor at a shift near the wanted modes, the vectors to start from
 /// there, and the shift, rad²/s².
@@ -535,9 +612,25 @@ fn count(
     symbolic: &Arc<SymbolicCholesky<usize>>,
     shift: f64,
 ) -> Result<usize, SolveError> {
+    count_with(pencil, symbolic, shift, None)
+}
+
+/// As [`count`], factoring with `par` (`None`: as many threads as the
+/// factor's size pays for).
+fn count_with(
+    pencil: &Pencil,
+    symbolic: &Arc<SymbolicCholesky<usize>>,
+    shift: f64,
+    par: Option<faer::Par>,
+) -> Result<usize, SolveError> {
     // A shift on an eigenvalue to rounding has a zero pivot: nudge it.
     for nudge in [0.0, 1e-9, -1e-9, 1e-7] {
-        if let Some(c) = pencil.count_below(symbolic, shift * (1.0 + nudge)) {
+        let shift = shift * (1.0 + nudge);
+        let counted = match par {
+            Some(par) => pencil.count_below_with(symbolic, shift, par),
+            None => pencil.count_below(symbolic, shift),
+        };
+        if let Some(c) = counted {
             return Ok(c);
         }
     }
@@ -683,5 +776,57 @@ mod tests {
             guess.is_none_or(|s| s < lambda1),
             "σ {guess:?} λ₁ {lambda1}"
         );
+    }
+
+    #[test]
+    fn the_early_sturm_count_matches_the_lowest_modes_and_a_band_solve() {
+        if rayon::current_num_threads() < 2 {
+            return;
+        }
+        // 1 024 tiles: above the order where the count runs beside.
+        let model = lattice(32, 32, true);
+        let sys = assemble_sparse(&model).unwrap();
+        let pencil = Pencil::of_system(&sys);
+        assert!(pencil.dim() >= EARLY_COUNT_MIN_DOF);
+        let symbolic = pencil.analyse().unwrap();
+        let (factor, start, _) = guessed_shift(&model, &sys, &pencil, &symbolic).unwrap();
+        let problem = LanczosProblem {
+            k: &sys.stiffness,
+            m: &sys.mass,
+            factor: &factor,
+            k_norm: norm_one(&sys.stiffness),
+            m_norm: norm_one(&sys.mass),
+        };
+        let check = SturmCheck {
+            pencil: &pencil,
+            symbolic: &symbolic,
+            lambda_max: None,
+            lambda_scale: diagonal_ratio_max(&sys),
+        };
+        let wanted = 12;
+        let (pairs, early) = check
+            .lowest_with_early_count(&problem, wanted, &[], &start)
+            .unwrap();
+        let (point, counted) = early.expect("a large solve counts beside");
+        let last = pairs[wanted - 1].value;
+        // The point was placed from Ritz values not yet converged: above
+        // the converged last value, by less than the gap to the next mode.
+        assert!(
+            point > last && point < last * (1.0 + 1e-6),
+            "{point} {last}"
+        );
+        assert_eq!(counted, Some(wanted));
+        // The same modes from the band path, which counts at the band's
+        // edge itself.
+        let f = |l: f64| l.sqrt() / (2.0 * std::f64::consts::PI);
+        let band = Selection::Band {
+            fmin_hz: 0.0,
+            fmax_hz: f(point),
+        };
+        let by_band = solve_selected(&model, band, SolverChoice::Sparse).unwrap();
+        assert_eq!(by_band.modes.len(), wanted);
+        for (p, m) in pairs.iter().zip(&by_band.modes) {
+            assert!((f(p.value) / m.frequency_hz - 1.0).abs() < 1e-10);
+        }
     }
 }

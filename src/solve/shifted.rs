@@ -181,10 +181,20 @@ impl Pencil {
         symbolic: &Arc<SymbolicCholesky<usize>>,
         shift: f64,
     ) -> Option<usize> {
+        self.count_below_with(symbolic, shift, factor_parallelism(symbolic))
+    }
+
+    /// As [`Pencil::count_below`], factoring with `par` (one thread when
+    /// the count runs beside a solve that keeps the other busy).
+    pub fn count_below_with(
+        &self,
+        symbolic: &Arc<SymbolicCholesky<usize>>,
+        shift: f64,
+        par: faer::Par,
+    ) -> Option<usize> {
         let pattern = self.symbolic_pattern();
         let values = self.shifted(shift);
         let a = SparseColMatRef::new(pattern.as_ref(), &values);
-        let par = factor_parallelism(symbolic);
         let mut l = vec![0.0; symbolic.len_val()];
         let mut buf = MemBuffer::try_new(
             symbolic.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()),

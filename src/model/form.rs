@@ -461,14 +461,17 @@ impl WrittenForm {
                     return None;
                 }
                 let mut ok = true;
+                // Paths only for a problem: a large model has tens of
+                // thousands of these.
                 for (i, x) in k.iter().enumerate() {
-                    let p = format!("{sub}[{i}]");
-                    if !finite(*x, &p, out) {
-                        ok = false;
-                    } else if *x < 0.0 {
-                        out.push(&p, format!("stiffness must not be negative, found {x}"));
-                        ok = false;
+                    if x.is_finite() && *x >= 0.0 {
+                        continue;
                     }
+                    let p = format!("{sub}[{i}]");
+                    if finite(*x, &p, out) {
+                        out.push(&p, format!("stiffness must not be negative, found {x}"));
+                    }
+                    ok = false;
                 }
                 ok.then(|| StiffnessForm::Diagonal { k: k.clone(), axes })
             }

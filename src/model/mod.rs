@@ -8,6 +8,7 @@ mod json_read;
 mod names;
 mod plausible;
 mod raw;
+mod raw_de;
 mod stiffness;
 pub mod synthetic;
 mod types;

@@ -16,7 +16,8 @@ use super::vocab::{FloorCondition, Role};
 pub const MODEL_FORMAT: &str = "modescope-model/1";
 
 /// A whole model file as written.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// (Read by a hand-written visitor in `raw_de.rs`.)
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RawModel {
     /// Must be `"modescope-model/1"`.
     pub format: String,
@@ -60,7 +61,8 @@ pub struct RawDamping {
 }
 
 /// One rigid body as written.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// (Read by a hand-written visitor in `raw_de.rs`.)
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RawBody {
     /// Unique name; `"ground"` is reserved.
     pub name: String,
@@ -83,7 +85,8 @@ pub struct RawBody {
 }
 
 /// A drawing rectangle with corners `center ± half_u ± half_v`, m.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// (Read by a hand-written visitor in `raw_de.rs`.)
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RawSurface {
     /// Centre of the rectangle, global, m.
     pub center: [f64; 3],
@@ -97,7 +100,8 @@ pub struct RawSurface {
 }
 
 /// One connection as written.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// (Read by a hand-written visitor in `raw_de.rs`.)
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RawConnection {
     /// Unique name.
     pub name: String,

@@ -135,11 +135,11 @@ impl StiffnessForm {
     pub fn effective(&self) -> Result<EffectiveStiffness, String> {
         match self {
             StiffnessForm::Diagonal { k, axes } => {
-                let m = DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(k));
-                Ok(rotate(
-                    EffectiveStiffness::spring(pad(&m), k.len() == 6),
-                    axes,
-                ))
+                let mut m = Matrix6::zeros();
+                for (i, &x) in k.iter().take(6).enumerate() {
+                    m[(i, i)] = x;
+                }
+                Ok(rotate(EffectiveStiffness::spring(m, k.len() == 6), axes))
             }
             StiffnessForm::Matrix { k, axes } => Ok(rotate(
                 EffectiveStiffness::spring(pad(k), k.nrows() == 6),

@@ -73,18 +73,20 @@ pub fn validate(raw: &RawModel, file: &str) -> Result<(Model, Vec<String>), Mode
     Ok((model, warnings))
 }
 
-fn finite3(v: &[f64; 3], path: &str, out: &mut Problems) -> bool {
+/// Whether all three coordinates are finite; `path` is built only for a
+/// problem (a 10 000-body file would otherwise format a path per field).
+fn finite3(v: &[f64; 3], path: impl FnOnce() -> String, out: &mut Problems) -> bool {
     let ok = v.iter().all(|x| x.is_finite());
     if !ok {
-        out.push(path, "coordinates must be finite");
+        out.push(&path(), "coordinates must be finite");
     }
     ok
 }
 
 fn check_bodies(raw: &RawModel, out: &mut Problems) -> Option<Vec<Body>> {
     let before = out.0.len();
-    let mut seen: HashMap<&str, usize> = HashMap::new();
-    let mut bodies = Vec::new();
+    let mut seen: HashMap<&str, usize> = HashMap::with_capacity(raw.bodies.len());
+    let mut bodies = Vec::with_capacity(raw.bodies.len());
     if raw.bodies.is_empty() {
         out.push("bodies", "a model needs at least one body");
     }
@@ -109,14 +111,14 @@ fn check_bodies(raw: &RawModel, out: &mut Problems) -> Option<Vec<Body>> {
                 format!("mass must be positive and finite, found {}", b.mass),
             );
         }
-        finite3(&b.com, &format!("{p}.com"), out);
+        finite3(&b.com, || format!("{p}.com"), out);
         let inertia = check_inertia(&b.inertia, &format!("{p}.inertia"), out);
         let mut surfaces = Vec::new();
         for (s_i, s) in b.surfaces.iter().enumerate() {
-            let sp = format!("{p}.surfaces[{s_i}]");
-            let ok = finite3(&s.center, &format!("{sp}.center"), out)
-                & finite3(&s.half_u, &format!("{sp}.half_u"), out)
-                & finite3(&s.half_v, &format!("{sp}.half_v"), out);
+            let sp = |field: &str| format!("{p}.surfaces[{s_i}].{field}");
+            let ok = finite3(&s.center, || sp("center"), out)
+                & finite3(&s.half_u, || sp("half_u"), out)
+                & finite3(&s.half_v, || sp("half_v"), out);
             if ok {
                 surfaces.push(Surface {
                     center: Vector3::from(s.center),
@@ -205,8 +207,8 @@ fn check_connections(
     out: &mut Problems,
 ) -> Option<Vec<Connection>> {
     let before = out.0.len();
-    let mut seen: HashMap<&str, usize> = HashMap::new();
-    let mut conns = Vec::new();
+    let mut seen: HashMap<&str, usize> = HashMap::with_capacity(raw.connections.len());
+    let mut conns = Vec::with_capacity(raw.connections.len());
     for (i, c) in raw.connections.iter().enumerate() {
         let p = format!("connections[{i}]");
         if c.name.trim().is_empty() {
@@ -249,7 +251,7 @@ fn check_connections(
                 format!("connection `{}` joins `{}` to itself", c.name, c.bodies[0]),
             );
         }
-        let point_ok = finite3(&c.point, &format!("{p}.point"), out);
+        let point_ok = finite3(&c.point, || format!("{p}.point"), out);
         if let Some(eta) = c.loss_factor {
             if !(eta.is_finite() && eta >= 0.0) {
                 out.push(

@@ -1,0 +1,286 @@
+//! Reading a model file and its per-item records (bodies, their surfaces,
+//! connections) field by field.
+//!
+//! Derived with `#[serde(flatten)]` (to keep unknown keys), each object
+//! would be buffered whole before its fields are matched (the top level:
+//! the whole file); a 10 000-body file then spends most of its parse in
+//! the buffering. These visitors
+//! read each known key straight into its field and only the unknown ones
+//! into `extra`, with the derive's messages (`missing field`, `duplicate
+//! field`) so that errors read as before.
+
+use std::fmt;
+
+use serde::de::{self, Deserializer, MapAccess, Visitor};
+use serde::Deserialize;
+use serde_json::{Map, Value};
+
+use super::form::FormText;
+use super::raw::{RawBody, RawConnection, RawDamping, RawFloor, RawModel, RawSurface};
+use super::vocab::Role;
+
+/// Sets `slot` from the map's next value, or fails on a second `key`.
+fn once<'de, T: Deserialize<'de>, A: MapAccess<'de>>(
+    slot: &mut Option<T>,
+    key: &'static str,
+    map: &mut A,
+) -> Result<(), A::Error> {
+    if slot.is_some() {
+        return Err(de::Error::duplicate_field(key));
+    }
+    *slot = Some(map.next_value()?);
+    Ok(())
+}
+
+/// The value of a required field, or the derive's `missing field` error.
+fn required<T, E: de::Error>(slot: Option<T>, key: &'static str) -> Result<T, E> {
+    slot.ok_or_else(|| de::Error::missing_field(key))
+}
+
+/// An unknown key's value, kept for the round trip (a repeated unknown
+/// key keeps its last value, as a JSON object does).
+fn keep<'de, A: MapAccess<'de>>(
+    extra: &mut Map<String, Value>,
+    key: String,
+    map: &mut A,
+) -> Result<(), A::Error> {
+    let value: Value = map.next_value()?;
+    extra.insert(key, value);
+    Ok(())
+}
+
+struct BodyVisitor;
+
+impl<'de> Visitor<'de> for BodyVisitor {
+    type Value = RawBody;
+
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("a body object")
+    }
+
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<RawBody, A::Error> {
+        let (mut name, mut mass, mut com, mut inertia) = (None, None, None, None);
+        let (mut surfaces, mut note) = (None, None::<Option<String>>);
+        let mut extra = Map::new();
+        while let Some(key) = map.next_key::<String>()? {
+            match key.as_str() {
+                "name" => once(&mut name, "name", &mut map)?,
+                "mass" => once(&mut mass, "mass", &mut map)?,
+                "com" => once(&mut com, "com", &mut map)?,
+                "inertia" => once(&mut inertia, "inertia", &mut map)?,
+                "surfaces" => once(&mut surfaces, "surfaces", &mut map)?,
+                "note" => once(&mut note, "note", &mut map)?,
+                _ => keep(&mut extra, key, &mut map)?,
+            }
+        }
+        Ok(RawBody {
+            name: required(name, "name")?,
+            mass: required(mass, "mass")?,
+            com: required(com, "com")?,
+            inertia: required(inertia, "inertia")?,
+            surfaces: surfaces.unwrap_or_default(),
+            note: note.flatten(),
+            extra,
+        })
+    }
+}
+
+impl<'de> Deserialize<'de> for RawBody {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_map(BodyVisitor)
+    }
+}
+
+struct SurfaceVisitor;
+
+impl<'de> Visitor<'de> for SurfaceVisitor {
+    type Value = RawSurface;
+
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("a surface object")
+    }
+
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<RawSurface, A::Error> {
+        let (mut center, mut half_u, mut half_v) = (None, None, None);
+        let mut extra = Map::new();
+        while let Some(key) = map.next_key::<String>()? {
+            match key.as_str() {
+                "center" => once(&mut center, "center", &mut map)?,
+                "half_u" => once(&mut half_u, "half_u", &mut map)?,
+                "half_v" => once(&mut half_v, "half_v", &mut map)?,
+                _ => keep(&mut extra, key, &mut map)?,
+            }
+        }
+        Ok(RawSurface {
+            center: required(center, "center")?,
+            half_u: required(half_u, "half_u")?,
+            half_v: required(half_v, "half_v")?,
+            extra,
+        })
+    }
+}
+
+impl<'de> Deserialize<'de> for RawSurface {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_map(SurfaceVisitor)
+    }
+}
+
+struct ConnectionVisitor;
+
+impl<'de> Visitor<'de> for ConnectionVisitor {
+    type Value = RawConnection;
+
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("a connection object")
+    }
+
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<RawConnection, A::Error> {
+        let (mut name, mut bodies, mut point) = (None, None, None);
+        let mut stiffness = None::<FormText>;
+        let mut role = None::<Option<Role>>;
+        let mut loss_factor = None::<Option<f64>>;
+        let mut note = None::<Option<String>>;
+        let mut extra = Map::new();
+        while let Some(key) = map.next_key::<String>()? {
+            match key.as_str() {
+                "name" => once(&mut name, "name", &mut map)?,
+                "bodies" => once(&mut bodies, "bodies", &mut map)?,
+                "point" => once(&mut point, "point", &mut map)?,
+                "stiffness" => once(&mut stiffness, "stiffness", &mut map)?,
+                "role" => once(&mut role, "role", &mut map)?,
+                "loss_factor" => once(&mut loss_factor, "loss_factor", &mut map)?,
+                "note" => once(&mut note, "note", &mut map)?,
+                _ => keep(&mut extra, key, &mut map)?,
+            }
+        }
+        Ok(RawConnection {
+            name: required(name, "name")?,
+            bodies: required(bodies, "bodies")?,
+            point: required(point, "point")?,
+            stiffness: required(stiffness, "stiffness")?,
+            role: role.flatten(),
+            loss_factor: loss_factor.flatten(),
+            note: note.flatten(),
+            extra,
+        })
+    }
+}
+
+impl<'de> Deserialize<'de> for RawConnection {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_map(ConnectionVisitor)
+    }
+}
+
+struct ModelVisitor;
+
+impl<'de> Visitor<'de> for ModelVisitor {
+    type Value = RawModel;
+
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("a model object")
+    }
+
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<RawModel, A::Error> {
+        let mut format = None;
+        let mut name = None::<Option<String>>;
+        let mut gravity = None::<Option<[f64; 3]>>;
+        let (mut bodies, mut connections) = (None, None);
+        let mut floor = None::<Option<RawFloor>>;
+        let mut damping = None::<Option<RawDamping>>;
+        let mut note = None::<Option<String>>;
+        let mut extra = Map::new();
+        while let Some(key) = map.next_key::<String>()? {
+            match key.as_str() {
+                "format" => once(&mut format, "format", &mut map)?,
+                "name" => once(&mut name, "name", &mut map)?,
+                "gravity" => once(&mut gravity, "gravity", &mut map)?,
+                "bodies" => once(&mut bodies, "bodies", &mut map)?,
+                "connections" => once(&mut connections, "connections", &mut map)?,
+                "floor" => once(&mut floor, "floor", &mut map)?,
+                "damping" => once(&mut damping, "damping", &mut map)?,
+                "note" => once(&mut note, "note", &mut map)?,
+                _ => keep(&mut extra, key, &mut map)?,
+            }
+        }
+        Ok(RawModel {
+            format: required(format, "format")?,
+            name: name.flatten(),
+            gravity: gravity.flatten(),
+            bodies: bodies.unwrap_or_default(),
+            connections: connections.unwrap_or_default(),
+            floor: floor.flatten(),
+            damping: damping.flatten(),
+            note: note.flatten(),
+            extra,
+        })
+    }
+}
+
+impl<'de> Deserialize<'de> for RawModel {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_map(ModelVisitor)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MODEL: &str = r#"{"format": "modescope-model/1", "x_top": 1,
+        "bodies": [{"name": "a", "mass": 2.0, "com": [0, 0, 0], "inertia": [1, 1, 1],
+                    "x_body": [true],
+                    "surfaces": [{"center": [0, 0, 0], "half_u": [1, 0, 0],
+                                  "half_v": [0, 1, 0], "x_surface": "s"}]}],
+        "connections": [{"name": "c", "bodies": ["a", "ground"], "point": [0, 0, 0],
+                         "stiffness": {"diagonal": [1, 2, 3]}, "note": null,
+                         "x_connection": {"k": 1}}],
+        "floor": {"condition": "free", "x_floor": 0}, "damping": {"modal_ratio": 0.01}}"#;
+
+    #[test]
+    fn unknown_keys_at_every_level_are_kept_and_known_ones_read() {
+        let raw: RawModel = serde_json::from_str(MODEL).unwrap();
+        assert_eq!(raw.extra["x_top"], 1);
+        let body = &raw.bodies[0];
+        assert_eq!((body.name.as_str(), body.mass), ("a", 2.0));
+        assert_eq!(body.extra["x_body"], serde_json::json!([true]));
+        assert_eq!(body.surfaces[0].extra["x_surface"], "s");
+        assert_eq!(body.surfaces[0].half_v, [0.0, 1.0, 0.0]);
+        let c = &raw.connections[0];
+        assert_eq!(c.bodies, ["a".to_string(), "ground".to_string()]);
+        assert_eq!(c.note, None);
+        assert_eq!(c.extra["x_connection"]["k"], 1);
+        assert_eq!(c.stiffness.diagonal(), Some(&[1.0, 2.0, 3.0][..]));
+        assert_eq!(raw.floor.as_ref().unwrap().extra["x_floor"], 0);
+        assert_eq!(raw.damping.as_ref().unwrap().modal_ratio, Some(0.01));
+        // Written back and read again, nothing changes.
+        let again: RawModel = serde_json::from_str(&serde_json::to_string(&raw).unwrap()).unwrap();
+        assert_eq!(again, raw);
+    }
+
+    #[test]
+    fn missing_and_repeated_fields_fail_with_the_field_named() {
+        let err = |text: &str| {
+            serde_json::from_str::<RawModel>(text)
+                .unwrap_err()
+                .to_string()
+        };
+        let no_mass = MODEL.replace(r#""mass": 2.0,"#, "");
+        assert!(
+            err(&no_mass).starts_with("missing field `mass`"),
+            "{}",
+            err(&no_mass)
+        );
+        let twice = MODEL.replace(r#""mass": 2.0,"#, r#""mass": 2.0, "mass": 3.0,"#);
+        assert!(
+            err(&twice).starts_with("duplicate field `mass`"),
+            "{}",
+            err(&twice)
+        );
+        let no_point = MODEL.replace(r#""point": [0, 0, 0],"#, "");
+        assert!(err(&no_point).starts_with("missing field `point`"));
+        let no_format = MODEL.replace(r#""format": "modescope-model/1","#, "");
+        assert!(err(&no_format).starts_with("missing field `format`"));
+    }
+}

@@ -61,6 +61,12 @@ pub struct LanczosProblem<'a> {
 /// Backward error below which a pair is accepted.
 pub const RESIDUAL_TOLERANCE: f64 = 1e-10;
 
+/// The residual estimate (in the operator, relative to `θ`) at which the
+/// wanted pairs are first certified on the pencil. On the tile lattices the
+/// backward error is about 1e-2 of the estimate: a first check at the
+/// tolerance itself came two or three blocks later than needed.
+const FIRST_SCREEN: f64 = 100.0 * RESIDUAL_TOLERANCE;
+
 /// Thick restarts before giving up (the caller's Sturm check then looks
 /// for what is missing).
 const MAX_CYCLES: usize = 40;
@@ -167,10 +173,12 @@ fn cycles(
     let mut space = Space::new(n, sizes.max_dim);
     let mut pending = Pending::new(start_block(n, sizes.block, start, &mut seed));
     pending.project(p, &locked, &space);
-    // The operator residual a pair must show before it is certified;
-    // tightened if certification ever disagrees (rounding in the kept
-    // images after many restarts).
-    let mut screen = RESIDUAL_TOLERANCE;
+    // The operator residual a pair must show before it is certified. The
+    // backward error on the pencil is mostly far below it, so the first
+    // check comes early; one that fails tightens the screen by the factor
+    // it missed by (or rounding in the kept images after many restarts
+    // keeps the estimates from telling).
+    let mut screen = FIRST_SCREEN;
     let mut cycle = 0;
     let mut retried = false;
     let mut since_check = 0;
@@ -220,7 +228,8 @@ fn cycles(
             if exhausted || pairs.iter().all(|q| q.residual <= RESIDUAL_TOLERANCE) {
                 return Ok(pairs);
             }
-            screen *= 1e-2;
+            let worst = pairs.iter().map(|q| q.residual).fold(0.0, f64::max);
+            screen *= (0.5 * RESIDUAL_TOLERANCE / worst).clamp(1e-4, 0.5);
         }
         if full {
             cycle += 1;

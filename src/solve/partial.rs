@@ -209,6 +209,9 @@ fn sparse_selected(
     } else {
         None
     };
+    // Modes found apart below the shift (a split shift's local modes),
+    // then kept out of the Krylov space like the rigid ones.
+    let mut below_shift: Vec<EigenPair> = Vec::new();
     let (factor, warm_start, shift) = match (reused, guessed) {
         (Some((f, s)), _) => (f, warm_start, Some(s)),
         (None, Some((f, start, s))) => (f, start, Some(s)),
@@ -229,7 +232,13 @@ fn sparse_selected(
                     k_norm,
                     m_norm,
                 };
-                near_shift(&pencil, &symbolic, &far, wanted, &warm_start)?
+                match split_shift(model, sys, &pencil, &symbolic, &far, wanted) {
+                    Some((near, local)) => {
+                        below_shift = local;
+                        Some(near)
+                    }
+                    None => near_shift(&pencil, &symbolic, &far, wanted, &warm_start)?,
+                }
             } else {
                 None
             };
@@ -239,6 +248,8 @@ fn sparse_selected(
             }
         }
     };
+    let known: Vec<EigenPair> = rigid.iter().chain(&below_shift).cloned().collect();
+    let known_vecs: Vec<Vec<f64>> = known.iter().map(|p| p.vector.clone()).collect();
     let problem = LanczosProblem {
         k: &sys.stiffness,
         m: &sys.mass,
@@ -253,7 +264,7 @@ fn sparse_selected(
         lambda_scale,
     };
     let (mut pairs, mut checked_below) =
-        check.find(&problem, &rigid, &rigid_vecs, wanted, &warm_start)?;
+        check.find(&problem, &known, &known_vecs, wanted, &warm_start)?;
     let short = |pairs: &[EigenPair], checked: Option<f64>| {
         pairs.len() < wanted || (wanted > 0 && checked.is_none())
     };
@@ -547,6 +558,18 @@ fn guessed_shift(
     pencil: &Pencil,
     symbolic: &Arc<SymbolicCholesky<usize>>,
 ) -> Option<NearShift> {
+    let (basis, u) = rigid_guess(model, sys)?;
+    let (factor, sigma) = GUESS_FRACTIONS.iter().find_map(|fraction| {
+        let sigma = fraction * u;
+        pencil.factor_llt(symbolic, sigma).ok().map(|f| (f, sigma))
+    })?;
+    Some((factor, basis, sigma))
+}
+
+/// The rigid motions of the whole model on the reduced coordinates
+/// (`M`-orthonormal) and the lowest Rayleigh–Ritz value of the pencil on
+/// them, rad²/s² (an upper bound of `λ₁`).
+fn rigid_guess(model: &Model, sys: &SparseSystem) -> Option<(Vec<Vec<f64>>, f64)> {
     let basis = rigid_basis(model, sys);
     if basis.is_empty() {
         return None;
@@ -566,14 +589,40 @@ fn guessed_shift(
     });
     let evd = reduced.self_adjoint_eigen(faer::Side::Lower).ok()?;
     let u = evd.S()[0];
-    if !(u.is_finite() && u > 0.0) {
+    (u.is_finite() && u > 0.0).then_some((basis, u))
+}
+
+/// The most modes a split shift leaves below it, found apart first.
+const SPLIT_MAX_BELOW: usize = 8;
+
+/// When no guessed shift has an `LLᵀ`, a few modes lie far below the
+/// assembly's (a light part on a soft mount: a sensor, a cable clamp). An
+/// `LDLᵀ` at the first guess counts them (its negative pivots); if there
+/// are at most [`SPLIT_MAX_BELOW`], and fewer than wanted, they are found
+/// first from the far shift `far` (alone at the bottom of the spectrum,
+/// they converge in a few blocks), and the indefinite factor is the
+/// operator for the rest, with them deflated: from just under the
+/// assembly's crowded modes instead of from far below them. Returns the
+/// factor, the start vectors and the shift, and the modes below it.
+fn split_shift(
+    model: &Model,
+    sys: &SparseSystem,
+    pencil: &Pencil,
+    symbolic: &Arc<SymbolicCholesky<usize>>,
+    far: &LanczosProblem<'_>,
+    wanted: usize,
+) -> Option<(NearShift, Vec<EigenPair>)> {
+    let (basis, u) = rigid_guess(model, sys)?;
+    let sigma = GUESS_FRACTIONS[0] * u;
+    let (factor, below) = pencil.factor_ldlt(symbolic, sigma)?;
+    if below == 0 || below > SPLIT_MAX_BELOW || below >= wanted {
         return None;
     }
-    let (factor, sigma) = GUESS_FRACTIONS.iter().find_map(|fraction| {
-        let sigma = fraction * u;
-        pencil.factor_llt(symbolic, sigma).ok().map(|f| (f, sigma))
-    })?;
-    Some((factor, basis, sigma))
+    let local = lowest_pairs(far, below, &[], &[]).ok()?;
+    if local.len() != below || local.iter().any(|p| p.value >= sigma) {
+        return None;
+    }
+    Some(((factor, basis, sigma), local))
 }
 
 /// A shift just below the lowest eigenvalue, rad²/s² (within 1e-7
@@ -828,5 +877,67 @@ mod tests {
         for (p, m) in pairs.iter().zip(&by_band.modes) {
             assert!((f(p.value) / m.frequency_hz - 1.0).abs() < 1e-10);
         }
+    }
+
+    #[test]
+    fn a_split_shift_finds_the_local_modes_under_it_apart() {
+        use crate::model::{Body, Connection, Surface};
+        use nalgebra::{Matrix3, Vector3};
+        // A 50 g sensor on a soft mount on one tile: six local modes (5 and
+        // 16 Hz) under the lattice's 37 Hz.
+        let mut model = lattice(6, 5, true);
+        let com = Vector3::new(0.0, 0.0, 0.4);
+        model.bodies.push(Body {
+            name: "sensor".into(),
+            mass_kg: 0.05,
+            com,
+            inertia: Matrix3::identity() * 1e-5,
+            surfaces: vec![Surface {
+                center: com,
+                half_u: Vector3::new(0.01, 0.0, 0.0),
+                half_v: Vector3::new(0.0, 0.01, 0.0),
+            }],
+        });
+        model.connections.push(Connection {
+            name: "sensor_mount".into(),
+            body_a: Some(0),
+            body_b: Some(model.bodies.len() - 1),
+            point: com,
+            role: None,
+            stiffness: crate::model::StiffnessForm::Diagonal {
+                k: vec![50.0, 50.0, 50.0, 0.1, 0.1, 0.1],
+                axes: None,
+            },
+            loss_factor: None,
+        });
+        let sys = assemble_sparse(&model).unwrap();
+        let pencil = Pencil::of_system(&sys);
+        let symbolic = pencil.analyse().unwrap();
+        assert!(guessed_shift(&model, &sys, &pencil, &symbolic).is_none());
+        let scale = diagonal_ratio_max(&sys);
+        let far_factor = pencil.factor_llt(&symbolic, -1e-6 * scale).unwrap();
+        let far = LanczosProblem {
+            k: &sys.stiffness,
+            m: &sys.mass,
+            factor: &far_factor,
+            k_norm: norm_one(&sys.stiffness),
+            m_norm: norm_one(&sys.mass),
+        };
+        let ((_, _, sigma), local) =
+            split_shift(&model, &sys, &pencil, &symbolic, &far, 20).expect("a split shift");
+        // Every mode under the shift, and only those: the six local ones
+        // (and on so small a lattice its lowest mode, under 0.9 u too).
+        let dense = solve(&model).unwrap();
+        let under = dense.modes.iter().filter(|m| m.eigenvalue < sigma).count();
+        assert!(
+            under >= 6 && local.len() == under,
+            "{under} {}",
+            local.len()
+        );
+        for (p, d) in local.iter().zip(&dense.modes) {
+            assert!((p.value / d.eigenvalue - 1.0).abs() < 1e-10);
+        }
+        // Asked for no more than the modes under it, the split is not taken.
+        assert!(split_shift(&model, &sys, &pencil, &symbolic, &far, under).is_none());
     }
 }

@@ -12,7 +12,7 @@ use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky,
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LdltRef, LltRef, SymbolicCholesky,
     SymbolicCholeskyRaw, SymmetricOrdering,
 };
 use faer::sparse::linalg::SupernodalThreshold;
@@ -170,6 +170,7 @@ impl Pencil {
             symbolic: Arc::clone(symbolic),
             values: l,
             sigma,
+            indefinite: false,
         })
     }
 
@@ -192,6 +193,35 @@ impl Pencil {
         shift: f64,
         par: faer::Par,
     ) -> Option<usize> {
+        let l = self.ldlt_values(symbolic, shift, par)?;
+        negative_pivots(symbolic, &l)
+    }
+
+    /// `LDLᵀ` of `K − σ M` for a shift above a few eigenvalues, and how
+    /// many lie below it (its negative pivots): the shift-invert operator
+    /// between local modes and the rest. `None` when a pivot is zero.
+    pub fn factor_ldlt(
+        &self,
+        symbolic: &Arc<SymbolicCholesky<usize>>,
+        sigma: f64,
+    ) -> Option<(ShiftedFactor, usize)> {
+        let l = self.ldlt_values(symbolic, sigma, factor_parallelism(symbolic))?;
+        let below = negative_pivots(symbolic, &l)?;
+        let factor = ShiftedFactor {
+            symbolic: Arc::clone(symbolic),
+            values: l,
+            sigma,
+            indefinite: true,
+        };
+        Some((factor, below))
+    }
+
+    fn ldlt_values(
+        &self,
+        symbolic: &Arc<SymbolicCholesky<usize>>,
+        shift: f64,
+        par: faer::Par,
+    ) -> Option<Vec<f64>> {
         let pattern = self.symbolic_pattern();
         let values = self.shifted(shift);
         let a = SparseColMatRef::new(pattern.as_ref(), &values);
@@ -211,27 +241,33 @@ impl Pencil {
                 Default::default(),
             )
             .ok()?;
-        let SymbolicCholeskyRaw::Supernodal(sn) = symbolic.raw() else {
-            return None;
-        };
-        let mut negative = 0;
-        for s in 0..sn.n_supernodes() {
-            let begin = sn.supernode_begin()[s];
-            let ncols = sn.supernode_end()[s] - begin;
-            let nrows = ncols + sn.supernode(s).pattern().len();
-            let base = sn.col_ptr_for_val()[s];
-            for j in 0..ncols {
-                let d = l[base + j * nrows + j];
-                if !d.is_finite() || d == 0.0 {
-                    return None;
-                }
-                if d < 0.0 {
-                    negative += 1;
-                }
+        Some(l)
+    }
+}
+
+/// The negative pivots of a supernodal `LDLᵀ` (`None` at a zero or
+/// non-finite one: the shift is an eigenvalue to rounding).
+fn negative_pivots(symbolic: &SymbolicCholesky<usize>, l: &[f64]) -> Option<usize> {
+    let SymbolicCholeskyRaw::Supernodal(sn) = symbolic.raw() else {
+        return None;
+    };
+    let mut negative = 0;
+    for s in 0..sn.n_supernodes() {
+        let begin = sn.supernode_begin()[s];
+        let ncols = sn.supernode_end()[s] - begin;
+        let nrows = ncols + sn.supernode(s).pattern().len();
+        let base = sn.col_ptr_for_val()[s];
+        for j in 0..ncols {
+            let d = l[base + j * nrows + j];
+            if !d.is_finite() || d == 0.0 {
+                return None;
+            }
+            if d < 0.0 {
+                negative += 1;
             }
         }
-        Some(negative)
     }
+    Some(negative)
 }
 
 fn column(a: SparseColMatRef<'_, usize, f64>, j: usize) -> (&[usize], &[f64]) {
@@ -239,13 +275,15 @@ fn column(a: SparseColMatRef<'_, usize, f64>, j: usize) -> (&[usize], &[f64]) {
     (&a.row_idx()[cp[j]..cp[j + 1]], &a.val()[cp[j]..cp[j + 1]])
 }
 
-/// `LLᵀ = K − σ M` with its shift.
+/// `LLᵀ = K − σ M` (or `LDLᵀ`, for a shift above a few eigenvalues) with
+/// its shift.
 #[derive(Debug, Clone)]
 pub struct ShiftedFactor {
     symbolic: Arc<SymbolicCholesky<usize>>,
     values: Vec<f64>,
     /// The shift σ, rad²/s².
     pub sigma: f64,
+    indefinite: bool,
 }
 
 impl ShiftedFactor {
@@ -271,12 +309,22 @@ impl ShiftedFactor {
                 .solve_in_place_scratch::<f64>(rhs.ncols(), par),
         )
         .map_err(|_| SolveError::Eigen)?;
-        LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
-            Conj::No,
-            rhs,
-            par,
-            MemStack::new(&mut buf),
-        );
+        let stack = MemStack::new(&mut buf);
+        if self.indefinite {
+            LdltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
+                Conj::No,
+                rhs,
+                par,
+                stack,
+            );
+        } else {
+            LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
+                Conj::No,
+                rhs,
+                par,
+                stack,
+            );
+        }
         Ok(())
     }
 }

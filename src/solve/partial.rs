@@ -261,6 +261,7 @@ fn sparse_selected(
         pencil: &pencil,
         symbolic: &symbolic,
         lambda_max,
+        band_count: lambda_max.map(|_| wanted),
         lambda_scale,
     };
     let (mut pairs, mut checked_below) =
@@ -349,6 +350,8 @@ struct SturmCheck<'a> {
     symbolic: &'a Arc<SymbolicCholesky<usize>>,
     /// The band's upper edge, rad²/s², if a band was asked.
     lambda_max: Option<f64>,
+    /// The Sturm count at the band's upper edge, when already taken.
+    band_count: Option<usize>,
     /// `max_i K_ii / M_ii`, rad²/s².
     lambda_scale: f64,
 }
@@ -386,7 +389,11 @@ impl SturmCheck<'_> {
                 .lambda_max
                 .unwrap_or(last + self.margin(last))
                 .max(last + self.margin(last));
-            let expected = count(self.pencil, self.symbolic, point)?;
+            // A band's edge was counted before the solve (it set `wanted`).
+            let expected = match (self.lambda_max, self.band_count) {
+                (Some(edge), Some(c)) if point == edge => c,
+                _ => count(self.pencil, self.symbolic, point)?,
+            };
             let found = pairs.iter().filter(|p| p.value < point).count();
             if expected <= found {
                 checked_below = Some(point);
@@ -850,6 +857,7 @@ mod tests {
             pencil: &pencil,
             symbolic: &symbolic,
             lambda_max: None,
+            band_count: None,
             lambda_scale: diagonal_ratio_max(&sys),
         };
         let wanted = 12;

@@ -539,6 +539,14 @@ fn near_shift(
     Ok(None)
 }
 
+/// Fractions of the rigid motions' Rayleigh–Ritz value tried as shifts,
+/// in turn. The lowest eigenvalue of the irregular tile lattices lies at
+/// 0.88 (63 tiles), 0.89 (200), 0.92 (1 000) and 0.92 (10 000) of it, and a
+/// shift up to 15 % below the lowest mode converges about as fast as one
+/// just below; a failed `LLᵀ` costs a third of a successful one or less
+/// (0.11 s against 0.28 s at 10 000 tiles).
+const GUESS_FRACTIONS: [f64; 2] = [0.9, 0.75];
+
 /// A near shift found without a Krylov probe, with its factor and the
 /// vectors to start from, or `None` when the guess fails.
 ///
@@ -551,14 +559,6 @@ fn near_shift(
 /// it, and the rigid motions are the start. A structure whose lowest mode
 /// is local (a light part on a soft flexure) has `λ₁` far below `u`: both
 /// factorisations fail, and the caller probes from the far shift instead.
-/// Fractions of the rigid motions' Rayleigh–Ritz value tried as shifts,
-/// in turn. The lowest eigenvalue of the irregular tile lattices lies at
-/// 0.88 (63 tiles), 0.89 (200), 0.92 (1 000) and 0.92 (10 000) of it, and a
-/// shift up to 15 % below the lowest mode converges about as fast as one
-/// just below; a failed `LLᵀ` costs a third of a successful one or less
-/// (0.11 s against 0.28 s at 10 000 tiles).
-const GUESS_FRACTIONS: [f64; 2] = [0.9, 0.75];
-
 fn guessed_shift(
     model: &Model,
     sys: &SparseSystem,

@@ -3,11 +3,14 @@
 //!
 //! ```sh
 //! cargo run --release --example large_models -- lattice 100 100 target/lattice_10000.json
+//! cargo run --release --example large_models -- sensor 100 100 target/lattice_sensor.json
 //! cargo run --release --example large_models -- mirror models/segmented_primary.json
 //! cargo run --release --example large_models -- bench 40 25 models/optical_bench_lattice.json
 //! cargo run --release --example large_models -- matrices MODEL.json target/sparse-matrices
 //! cargo run --release --example large_models -- warm 20 10
 //! ```
+//! `sensor` is the lattice with a 50 g sensor on a soft mount on its first
+//! tile: six local modes (5 and 16 Hz) far below the lattice's (37 Hz).
 //! `warm` times re-solves of the lowest 20 modes of an `NX × NY` lattice
 //! after one-connection edits (a slider's steps), cold against warm.
 //! `matrices` also prints modescope's kernel time (assembly, factorisation,
@@ -31,6 +34,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let model = lattice(nx, ny, true);
             std::fs::write(&args[3], serde_json::to_string(&to_file(&model)?)?)?;
         }
+        Some("sensor") if args.len() == 4 => {
+            let (nx, ny): (usize, usize) = (args[1].parse()?, args[2].parse()?);
+            let model = with_soft_sensor(lattice(nx, ny, true));
+            std::fs::write(&args[3], serde_json::to_string(&to_file(&model)?)?)?;
+        }
         Some("mirror") if args.len() == 2 => {
             std::fs::write(&args[1], serde_json::to_string(&segmented_mirror()?)?)?;
         }
@@ -47,11 +55,43 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             warm_resolves(nx, ny)?;
         }
         _ => {
-            eprintln!("usage: large_models lattice NX NY OUT.json | bench NX NY OUT.json | mirror OUT.json | matrices MODEL.json DIR | warm NX NY");
+            eprintln!("usage: large_models lattice NX NY OUT.json | sensor NX NY OUT.json | bench NX NY OUT.json | mirror OUT.json | matrices MODEL.json DIR | warm NX NY");
             std::process::exit(2);
         }
     }
     Ok(())
+}
+
+/// `model` with a 50 g sensor (10 mm square) on a soft mount (50 N/m,
+/// 0.1 N·m/rad) at 0.4 m above the first body's origin.
+fn with_soft_sensor(mut model: Model) -> Model {
+    use modescope::model::{Body, Connection, Surface};
+    use nalgebra::{Matrix3, Vector3};
+    let com = Vector3::new(0.0, 0.0, 0.4);
+    model.bodies.push(Body {
+        name: "sensor".into(),
+        mass_kg: 0.05,
+        com,
+        inertia: Matrix3::identity() * 1e-5,
+        surfaces: vec![Surface {
+            center: com,
+            half_u: Vector3::new(0.01, 0.0, 0.0),
+            half_v: Vector3::new(0.0, 0.01, 0.0),
+        }],
+    });
+    model.connections.push(Connection {
+        name: "sensor_mount".into(),
+        body_a: Some(0),
+        body_b: Some(model.bodies.len() - 1),
+        point: com,
+        role: None,
+        stiffness: StiffnessForm::Diagonal {
+            k: vec![50.0, 50.0, 50.0, 0.1, 0.1, 0.1],
+            axes: None,
+        },
+        loss_factor: None,
+    });
+    model
 }
 
 /// Cold solve, then 50 slider steps (one link's axial stiffness moving by

@@ -38,12 +38,20 @@ pub struct ActiveConnection {
 impl ActiveConnection {
     /// Relative motion `d = [Δu; Δr]` of this connection for coordinates `q`.
     pub fn relative_motion(&self, q: &[f64]) -> SMatrix<f64, 6, 1> {
-        let mut d = SMatrix::<f64, 6, 1>::zeros();
+        // Every map is `point_map`'s `[I, −[s]×; 0, I]`: only its upper
+        // right block multiplies (9 products a side instead of 36; the
+        // mode descriptions call this for every connection and mode).
+        let (mut du, mut dr) = (Vector3::zeros(), Vector3::zeros());
         for (body, sign, g) in &self.sides {
-            let qb = SMatrix::<f64, 6, 1>::from_column_slice(&q[6 * body..6 * body + 6]);
-            d += g * qb * *sign;
+            let qb = &q[6 * body..6 * body + 6];
+            let (u, r) = (
+                Vector3::new(qb[0], qb[1], qb[2]),
+                Vector3::new(qb[3], qb[4], qb[5]),
+            );
+            du += (u + g.fixed_view::<3, 3>(0, 3) * r) * *sign;
+            dr += r * *sign;
         }
-        d
+        SMatrix::<f64, 6, 1>::new(du.x, du.y, du.z, dr.x, dr.y, dr.z)
     }
 }
 
@@ -184,4 +192,36 @@ pub fn assemble(model: &Model) -> Result<Assembly, SolveError> {
         constraint_blocks: blocks,
         connections,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn relative_motion_is_the_point_maps_product_and_vanishes_for_a_common_rigid_motion() {
+        let mut model = crate::model::synthetic::lattice(2, 1, true);
+        // A connection between two bodies, off both centres of mass.
+        let c = model
+            .connections
+            .iter_mut()
+            .find(|c| c.body_a.is_some() && c.body_b.is_some())
+            .expect("a body-to-body link");
+        c.point += Vector3::new(0.03, -0.07, 0.11);
+        let active = active_connections(&model).unwrap();
+        let link = active.iter().find(|a| a.sides.len() == 2).unwrap();
+        let q: Vec<f64> = (0..model.dof_count())
+            .map(|i| ((i * 7919) % 13) as f64 * 0.1 - 0.6)
+            .collect();
+        let mut general = SMatrix::<f64, 6, 1>::zeros();
+        for (body, sign, g) in &link.sides {
+            general +=
+                g * SMatrix::<f64, 6, 1>::from_column_slice(&q[6 * body..6 * body + 6]) * *sign;
+        }
+        assert!((link.relative_motion(&q) - general).norm() < 1e-15 * general.norm().max(1.0));
+        // A small rigid motion of both bodies together strains nothing.
+        for rigid in crate::solve::modes::rigid_influence(&model) {
+            assert!(link.relative_motion(&rigid).norm() < 1e-14);
+        }
+    }
 }

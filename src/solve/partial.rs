@@ -171,8 +171,8 @@ fn sparse_selected(
     } else {
         Vec::new()
     };
-    let (wanted, first_index, lambda_min, lambda_max) = match selection {
-        Selection::Lowest(k) => (k.min(n), 0, None, None),
+    let (wanted, first_index, lambda_max) = match selection {
+        Selection::Lowest(k) => (k.min(n), 0, None),
         Selection::Band { fmin_hz, fmax_hz } => {
             let lmax = (2.0 * std::f64::consts::PI * fmax_hz).powi(2);
             let lmin = (2.0 * std::f64::consts::PI * fmin_hz).powi(2);
@@ -182,9 +182,9 @@ fn sparse_selected(
             } else {
                 0
             };
-            (above, below, Some(lmin), Some(lmax))
+            (above, below, Some(lmax))
         }
-        Selection::All => (n, 0, None, None),
+        Selection::All => (n, 0, None),
     };
     let warm_start: Vec<Vec<f64>> = if warm.dof == n {
         warm.vectors.clone()
@@ -293,22 +293,24 @@ fn sparse_selected(
     let mut entries = Vec::new();
     for (j, p) in pairs.iter().enumerate() {
         let index = j + 1;
+        let eigenvalue = if j < rigid_count { 0.0 } else { p.value };
+        // By frequency, as the dense path selects: a mechanism's eigenvalue
+        // is zero to rounding, either sign, and its frequency 0 Hz.
+        let f = frequency_from_eigenvalue(eigenvalue);
         let keep = match selection {
             Selection::Lowest(k) => index <= k,
-            Selection::Band { .. } => {
-                index > first_index
-                    && lambda_max.is_none_or(|l| p.value <= l)
-                    && lambda_min.is_none_or(|l| p.value >= l)
+            Selection::Band { fmin_hz, fmax_hz } => {
+                index > first_index && f >= fmin_hz && f <= fmax_hz
             }
             Selection::All => true,
         };
         if !keep {
             continue;
         }
-        let rigid_body = j < rigid_count || frequency_from_eigenvalue(p.value) < threshold_hz;
+        let rigid_body = j < rigid_count || f < threshold_hz;
         entries.push(ModeEntry {
             index,
-            eigenvalue: if j < rigid_count { 0.0 } else { p.value },
+            eigenvalue,
             shape: sys.expand(&p.vector),
             rigid_body,
             residual: Some(p.residual),

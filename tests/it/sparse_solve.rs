@@ -124,6 +124,31 @@ fn a_band_holds_every_mode_in_it() {
 }
 
 #[test]
+fn a_band_from_zero_holds_every_mechanism_of_a_free_model() {
+    // The optical table set free: six rigid motions of the whole and nine
+    // mechanisms (stage freedoms no connection holds once the floor is
+    // gone), all at 0 Hz to rounding, some a hair below zero.
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/optical_table.json");
+    let mut model = modescope::model::load(&path).unwrap().model;
+    model.floor = Floor::Free;
+    let band = Selection::Band {
+        fmin_hz: 0.0,
+        fmax_hz: 200.0,
+    };
+    let dense = solve_selected(&model, band, SolverChoice::Dense).unwrap();
+    let sp = sparse(&model, band);
+    let zero = |set: &ModeSet| set.modes.iter().filter(|m| m.frequency_hz < 1e-3).count();
+    assert_eq!(zero(&dense), 15);
+    assert_eq!(zero(&sp), 15);
+    assert_eq!(sp.modes.len(), dense.modes.len());
+    let indices: Vec<usize> = sp.modes.iter().map(|m| m.index).collect();
+    assert_eq!(indices, (1..=dense.modes.len()).collect::<Vec<_>>());
+    for (d, s) in dense.modes.iter().zip(&sp.modes).skip(15) {
+        assert!((d.frequency_hz / s.frequency_hz - 1.0).abs() < 1e-9);
+    }
+}
+
+#[test]
 fn automatic_choice_is_dense_for_small_models_and_reported() {
     let small = plate_row(4);
     let set = solve_selected(&small, Selection::Lowest(5), SolverChoice::Auto).unwrap();

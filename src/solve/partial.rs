@@ -125,7 +125,39 @@ pub fn solve_warm(
             return dense_selected(model, selection, &why);
         }
     };
-    sparse_selected(model, &sys, selection, warm)
+    // Auto: a model the dense solver still takes in seconds gets it when
+    // the sparse one asks too much (see `DENSE_MANY_DOF`).
+    let dense_ok = choice == SolverChoice::Auto && dof <= DENSE_MANY_DOF;
+    match sparse_selected(model, &sys, selection, warm, dense_ok) {
+        Ok(Picked::Sparse(set)) => Ok(set),
+        Ok(Picked::Dense(why)) => dense_selected(model, selection, &why),
+        Err(SolveError::Unconverged { found, wanted }) if dense_ok => {
+            let why = format!(
+                "the sparse solver resolved {found} of the {wanted} modes asked: every mode by the dense solver"
+            );
+            dense_selected(model, selection, &why)
+        }
+        Err(e) => Err(e),
+    }
+}
+
+/// Up to this many coordinates the automatic choice takes the dense
+/// solver when many modes are asked (more than one in
+/// [`DENSE_MANY_FRACTION`] of all) or the sparse one does not converge.
+/// Block Lanczos grows faster than linearly in the modes asked (1 200
+/// coordinates: 50 modes 0.14 s, 200 modes 1.4 s, 400 modes 6.2 s,
+/// against 0.7 s for every mode densely); the dense solve of 3 000
+/// coordinates takes about ten seconds.
+pub const DENSE_MANY_DOF: usize = 3000;
+
+/// See [`DENSE_MANY_DOF`].
+pub const DENSE_MANY_FRACTION: usize = 10;
+
+/// What the sparse path did: solved, or handed a model back to the
+/// dense solver (why, for the report).
+enum Picked {
+    Sparse(ModeSet),
+    Dense(String),
 }
 
 fn dense_selected(model: &Model, selection: Selection, why: &str) -> Result<ModeSet, SolveError> {
@@ -148,7 +180,8 @@ fn sparse_selected(
     sys: &SparseSystem,
     selection: Selection,
     warm: &mut WarmStart,
-) -> Result<ModeSet, SolveError> {
+    dense_ok: bool,
+) -> Result<Picked, SolveError> {
     let n = sys.dof();
     if n == 0 {
         return Err(SolveError::NoFreedom);
@@ -186,6 +219,11 @@ fn sparse_selected(
         }
         Selection::All => (n, 0, None),
     };
+    if dense_ok && wanted * DENSE_MANY_FRACTION > n {
+        return Ok(Picked::Dense(format!(
+            "{wanted} of {n} modes asked: every mode by the dense solver"
+        )));
+    }
     let warm_start: Vec<Vec<f64>> = if warm.dof == n {
         warm.vectors.clone()
     } else {
@@ -327,7 +365,7 @@ fn sparse_selected(
     warm.symbolic = Some(symbolic);
     let modes = describe_modes(model, &sys.connections, entries);
     let complete = modes.len() == n;
-    Ok(ModeSet {
+    Ok(Picked::Sparse(ModeSet {
         modes,
         floor: model.floor.name().to_string(),
         solver: SolverReport {
@@ -340,7 +378,7 @@ fn sparse_selected(
                 model.dof_count()
             ),
         },
-    })
+    }))
 }
 
 /// The Sturm check around a Krylov solve: finds the lowest `wanted`

@@ -265,12 +265,20 @@ fn mechanism(model: &Model, _kr: &Mat<f64>) -> SolveError {
     let what = if free.is_empty() {
         "the connections leave a motion with no stiffness (a mechanism): check that each body is held in all six directions".to_string()
     } else {
+        // A free-floating assembly of thousands of bodies is one line,
+        // not thousands of names.
+        const NAMED: usize = 6;
+        let mut names = free
+            .iter()
+            .take(NAMED)
+            .map(|s| format!("`{s}`"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        if free.len() > NAMED {
+            names += &format!(" and {} more bodies", free.len() - NAMED);
+        }
         format!(
-            "nothing connects {} to the ground (floor `{}`)",
-            free.iter()
-                .map(|s| format!("`{s}`"))
-                .collect::<Vec<_>>()
-                .join(", "),
+            "nothing connects {names} to the ground (floor `{}`)",
             model.floor.name()
         )
     };

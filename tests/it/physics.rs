@@ -406,4 +406,7 @@ fn large_statics_of_a_floating_model_is_a_clear_error() {
     let md = modescope::model::synthetic::lattice(12, 10, true).with_floor(Floor::Free);
     let e = static_solution(&md).unwrap_err().to_string();
     assert!(e.contains("tile0_0"), "{e}");
+    // Six names and a count, not all 120.
+    assert!(e.contains("and 114 more bodies"), "{e}");
+    assert!(!e.contains("tile11_9"), "{e}");
 }

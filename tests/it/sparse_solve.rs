@@ -158,6 +158,24 @@ fn automatic_choice_is_dense_for_small_models_and_reported() {
     let large = plate_row(120);
     let set = solve_selected(&large, Selection::Lowest(5), SolverChoice::Auto).unwrap();
     assert_eq!(set.solver.method, "sparse");
+    // Most of a mid-sized model's modes: the dense solver, said so.
+    let set = solve_selected(&large, Selection::Lowest(200), SolverChoice::Auto).unwrap();
+    assert_eq!(set.solver.method, "dense");
+    assert!(
+        set.solver.reason.contains("200 of 720 modes asked"),
+        "{}",
+        set.solver.reason
+    );
+    assert_eq!(set.modes.len(), 200);
+    // A band is counted first (a Sturm count), then handed over the same way.
+    let dense = solve(&large).unwrap();
+    let band = Selection::Band {
+        fmin_hz: 0.0,
+        fmax_hz: dense.modes[150].frequency_hz * 1.0001,
+    };
+    let set = solve_selected(&large, band, SolverChoice::Auto).unwrap();
+    assert_eq!(set.solver.method, "dense");
+    assert_eq!(set.modes.len(), 151);
 }
 
 /// The reduced K and M are symmetric bit for bit (only their lower

@@ -51,7 +51,8 @@ pub struct SolveArgs {
     #[arg(long, value_name = "all|FRACTION")]
     pub strain_energy: Option<String>,
     /// The eigen solver: auto (dense for small models, sparse above 600
-    /// coordinates), dense or sparse.
+    /// coordinates, dense again up to 3 000 when more than a tenth of the
+    /// modes are asked), dense or sparse.
     #[arg(long, default_value = "auto", value_parser = ["auto", "dense", "sparse"])]
     pub solver: String,
 }

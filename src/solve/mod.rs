@@ -12,6 +12,7 @@ mod ordering;
 pub mod partial;
 pub mod reduce;
 pub mod shifted;
+mod slicing;
 pub mod sparse_assembly;
 mod statics;
 mod symmetric_build;

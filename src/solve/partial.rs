@@ -28,6 +28,7 @@ use super::lanczos::{
 };
 use super::modes::{describe_modes, rigid_influence, ModeEntry, SolverReport};
 use super::shifted::{Pencil, ShiftedFactor};
+use super::slicing::{band_by_slices, SLICED_ABOVE};
 use super::sparse_assembly::{
     assemble_sparse, norm_one, sparse_matvec, SparseAssemblyError, SparseSystem,
 };
@@ -224,113 +225,148 @@ fn sparse_selected(
             "{wanted} of {n} modes asked: every mode by the dense solver"
         )));
     }
-    let warm_start: Vec<Vec<f64>> = if warm.dof == n {
-        warm.vectors.clone()
-    } else {
-        Vec::new()
-    };
-    let rigid_vecs: Vec<Vec<f64>> = rigid.iter().map(|p| p.vector.clone()).collect();
     let (k_norm, m_norm) = (norm_one(&sys.stiffness), norm_one(&sys.mass));
-    // A slider's next value: the last shift, if it is still below the
-    // spectrum (its LLᵀ exists), with the last modes as the start.
-    let reused = match warm.shift {
-        Some(s) if rigid.is_empty() && !warm_start.is_empty() => {
-            pencil.factor_llt(&symbolic, s).ok().map(|f| (f, s))
+    // A wide band of a grounded model: slice by slice (`slicing.rs`).
+    let sliced = match (selection, lambda_max) {
+        (Selection::Band { fmin_hz, .. }, Some(lmax))
+            if rigid.is_empty() && wanted.saturating_sub(first_index) > SLICED_ABOVE =>
+        {
+            // From 0 Hz, the first slice starts where a cold lowest-modes
+            // solve would: at a guessed shift under the lowest mode, from
+            // the rigid motions, when one has an `LLᵀ`.
+            let (lo, start) = if fmin_hz > 0.0 {
+                ((2.0 * std::f64::consts::PI * fmin_hz).powi(2), Vec::new())
+            } else {
+                rigid_guess(model, sys)
+                    .and_then(|(basis, u)| {
+                        GUESS_FRACTIONS
+                            .iter()
+                            .map(|f| f * u)
+                            .find(|&s| pencil.factor_llt(&symbolic, s).is_ok())
+                            .map(|s| (s, basis))
+                    })
+                    .unwrap_or((sigma, Vec::new()))
+            };
+            let norms = (k_norm, m_norm);
+            let edges = (lo, lmax);
+            Some(band_by_slices(
+                sys, &pencil, &symbolic, norms, edges, &start, wanted,
+            )?)
         }
         _ => None,
     };
-    // A cold solve of a grounded model first tries a shift just below the
-    // Rayleigh–Ritz value of the whole model's rigid motions on its mounts.
-    let cold = rigid.is_empty() && warm_start.is_empty() && reused.is_none();
-    let guessed = if cold && wanted > 0 {
-        guessed_shift(model, sys, &pencil, &symbolic)
+    let is_sliced = sliced.is_some();
+    let (pairs, checked_below, shift, offset) = if let Some((pairs, below)) = sliced {
+        (pairs, lambda_max, None, below)
     } else {
-        None
-    };
-    // Modes found apart below the shift (a split shift's local modes),
-    // then kept out of the Krylov space like the rigid ones.
-    let mut below_shift: Vec<EigenPair> = Vec::new();
-    let (factor, warm_start, shift) = match (reused, guessed) {
-        (Some((f, s)), _) => (f, warm_start, Some(s)),
-        (None, Some((f, start, s))) => (f, start, Some(s)),
-        (None, None) => {
-            let far_factor = pencil.factor_llt(&symbolic, sigma)?;
-            // Seen from far below, the lowest modes of a large assembly of
-            // alike parts crowd together (θ = 1/(λ − σ) nearly equal) and
-            // Lanczos needs many restarts to tell them apart; from just
-            // below the lowest they spread out. A floating model keeps the
-            // far shift: its rigid modes at 0 must stay above it.
-            // A warm start (the last modes) converges fast from the far
-            // shift as well: the probe is for a cold solve.
-            let near = if rigid.is_empty() && warm_start.is_empty() {
-                let far = LanczosProblem {
-                    k: &sys.stiffness,
-                    m: &sys.mass,
-                    factor: &far_factor,
-                    k_norm,
-                    m_norm,
-                };
-                match split_shift(model, sys, &pencil, &symbolic, &far, wanted) {
-                    Some((near, local)) => {
-                        below_shift = local;
-                        Some(near)
+        let warm_start: Vec<Vec<f64>> = if warm.dof == n {
+            warm.vectors.clone()
+        } else {
+            Vec::new()
+        };
+        let rigid_vecs: Vec<Vec<f64>> = rigid.iter().map(|p| p.vector.clone()).collect();
+        // A slider's next value: the last shift, if it is still below the
+        // spectrum (its LLᵀ exists), with the last modes as the start.
+        let reused = match warm.shift {
+            Some(s) if rigid.is_empty() && !warm_start.is_empty() => {
+                pencil.factor_llt(&symbolic, s).ok().map(|f| (f, s))
+            }
+            _ => None,
+        };
+        // A cold solve of a grounded model first tries a shift just below the
+        // Rayleigh–Ritz value of the whole model's rigid motions on its mounts.
+        let cold = rigid.is_empty() && warm_start.is_empty() && reused.is_none();
+        let guessed = if cold && wanted > 0 {
+            guessed_shift(model, sys, &pencil, &symbolic)
+        } else {
+            None
+        };
+        // Modes found apart below the shift (a split shift's local modes),
+        // then kept out of the Krylov space like the rigid ones.
+        let mut below_shift: Vec<EigenPair> = Vec::new();
+        let (factor, warm_start, shift) = match (reused, guessed) {
+            (Some((f, s)), _) => (f, warm_start, Some(s)),
+            (None, Some((f, start, s))) => (f, start, Some(s)),
+            (None, None) => {
+                let far_factor = pencil.factor_llt(&symbolic, sigma)?;
+                // Seen from far below, the lowest modes of a large assembly of
+                // alike parts crowd together (θ = 1/(λ − σ) nearly equal) and
+                // Lanczos needs many restarts to tell them apart; from just
+                // below the lowest they spread out. A floating model keeps the
+                // far shift: its rigid modes at 0 must stay above it.
+                // A warm start (the last modes) converges fast from the far
+                // shift as well: the probe is for a cold solve.
+                let near = if rigid.is_empty() && warm_start.is_empty() {
+                    let far = LanczosProblem {
+                        k: &sys.stiffness,
+                        m: &sys.mass,
+                        factor: &far_factor,
+                        k_norm,
+                        m_norm,
+                    };
+                    match split_shift(model, sys, &pencil, &symbolic, &far, wanted) {
+                        Some((near, local)) => {
+                            below_shift = local;
+                            Some(near)
+                        }
+                        None => near_shift(&pencil, &symbolic, &far, wanted, &warm_start)?,
                     }
-                    None => near_shift(&pencil, &symbolic, &far, wanted, &warm_start)?,
+                } else {
+                    None
+                };
+                match near {
+                    Some((f, start, s)) => (f, start, Some(s)),
+                    None => (far_factor, warm_start, None),
                 }
-            } else {
-                None
-            };
-            match near {
-                Some((f, start, s)) => (f, start, Some(s)),
-                None => (far_factor, warm_start, None),
+            }
+        };
+        let known: Vec<EigenPair> = rigid.iter().chain(&below_shift).cloned().collect();
+        let known_vecs: Vec<Vec<f64>> = known.iter().map(|p| p.vector.clone()).collect();
+        let problem = LanczosProblem {
+            k: &sys.stiffness,
+            m: &sys.mass,
+            factor: &factor,
+            k_norm,
+            m_norm,
+        };
+        let check = SturmCheck {
+            pencil: &pencil,
+            symbolic: &symbolic,
+            lambda_max,
+            band_count: lambda_max.map(|_| wanted),
+            lambda_scale,
+        };
+        let (mut pairs, mut checked_below) =
+            check.find(&problem, &known, &known_vecs, wanted, &warm_start)?;
+        let short = |pairs: &[EigenPair], checked: Option<f64>| {
+            pairs.len() < wanted || (wanted > 0 && checked.is_none())
+        };
+        if short(&pairs, checked_below) && rigid.is_empty() {
+            // A tight cluster (many identical, weakly coupled sub-assemblies)
+            // is too flat seen from a shift far below it: move the shift to
+            // just below the lowest eigenvalue, found by Sturm bisection, so
+            // that the cluster's lowest members stand apart.
+            if let Some(near) = just_below_lowest(&pencil, &symbolic, lambda_scale)? {
+                let factor = pencil.factor_llt(&symbolic, near)?;
+                let problem = LanczosProblem {
+                    factor: &factor,
+                    ..problem
+                };
+                (pairs, checked_below) = check.find(&problem, &rigid, &rigid_vecs, wanted, &[])?;
             }
         }
-    };
-    let known: Vec<EigenPair> = rigid.iter().chain(&below_shift).cloned().collect();
-    let known_vecs: Vec<Vec<f64>> = known.iter().map(|p| p.vector.clone()).collect();
-    let problem = LanczosProblem {
-        k: &sys.stiffness,
-        m: &sys.mass,
-        factor: &factor,
-        k_norm,
-        m_norm,
-    };
-    let check = SturmCheck {
-        pencil: &pencil,
-        symbolic: &symbolic,
-        lambda_max,
-        band_count: lambda_max.map(|_| wanted),
-        lambda_scale,
-    };
-    let (mut pairs, mut checked_below) =
-        check.find(&problem, &known, &known_vecs, wanted, &warm_start)?;
-    let short = |pairs: &[EigenPair], checked: Option<f64>| {
-        pairs.len() < wanted || (wanted > 0 && checked.is_none())
-    };
-    if short(&pairs, checked_below) && rigid.is_empty() {
-        // A tight cluster (many identical, weakly coupled sub-assemblies)
-        // is too flat seen from a shift far below it: move the shift to
-        // just below the lowest eigenvalue, found by Sturm bisection, so
-        // that the cluster's lowest members stand apart.
-        if let Some(near) = just_below_lowest(&pencil, &symbolic, lambda_scale)? {
-            let factor = pencil.factor_llt(&symbolic, near)?;
-            let problem = LanczosProblem {
-                factor: &factor,
-                ..problem
-            };
-            (pairs, checked_below) = check.find(&problem, &rigid, &rigid_vecs, wanted, &[])?;
+        if short(&pairs, checked_below) {
+            return Err(SolveError::Unconverged {
+                found: pairs.len(),
+                wanted,
+            });
         }
-    }
-    if short(&pairs, checked_below) {
-        return Err(SolveError::Unconverged {
-            found: pairs.len(),
-            wanted,
-        });
-    }
+        (pairs, checked_below, shift, 0)
+    };
     let rigid_count = rigid.len();
     let mut entries = Vec::new();
     for (j, p) in pairs.iter().enumerate() {
-        let index = j + 1;
+        let index = offset + j + 1;
         let eigenvalue = if j < rigid_count { 0.0 } else { p.value };
         // By frequency, as the dense path selects: a mechanism's eigenvalue
         // is zero to rounding, either sign, and its frequency 0 Hz.
@@ -354,11 +390,16 @@ fn sparse_selected(
             residual: Some(p.residual),
         });
     }
-    warm.vectors = pairs
-        .iter()
-        .skip(rigid_count)
-        .map(|p| p.vector.clone())
-        .collect();
+    // A sliced band's hundreds of modes are no start for a slider's step.
+    warm.vectors = if is_sliced {
+        Vec::new()
+    } else {
+        pairs
+            .iter()
+            .skip(rigid_count)
+            .map(|p| p.vector.clone())
+            .collect()
+    };
     warm.dof = n;
     warm.shift = shift;
     warm.pencil = Some(pencil);

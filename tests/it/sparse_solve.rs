@@ -178,6 +178,40 @@ fn automatic_choice_is_dense_for_small_models_and_reported() {
     assert_eq!(set.modes.len(), 151);
 }
 
+/// A band of hundreds of modes is solved slice by slice (each slice
+/// bounded by Sturm counts); every mode comes out, numbered as the dense
+/// solve numbers it, from 0 Hz and from inside the spectrum, with a soft
+/// local mode far below the rest as well.
+#[test]
+fn a_wide_band_is_solved_in_slices_and_misses_no_mode() {
+    for model in [lattice(8, 6, true), lattice_with_a_sensor()] {
+        let dense = solve(&model).unwrap();
+        let n = dense.modes.len();
+        let f = |i: usize| dense.modes[i].frequency_hz;
+        for (fmin, fmax) in [(0.0, f(n / 2) * 1.0001), (f(8) * 0.9999, f(n - 9) * 1.0001)] {
+            let want: Vec<_> = dense
+                .modes
+                .iter()
+                .filter(|m| m.frequency_hz >= fmin && m.frequency_hz <= fmax)
+                .collect();
+            // More than the 80 above which a band is sliced.
+            assert!(want.len() > 80, "{}", want.len());
+            let sp = sparse(
+                &model,
+                Selection::Band {
+                    fmin_hz: fmin,
+                    fmax_hz: fmax,
+                },
+            );
+            assert_eq!(sp.modes.len(), want.len(), "{fmin}..{fmax} Hz");
+            for (w, s) in want.iter().zip(&sp.modes) {
+                assert_eq!(w.index, s.index);
+                assert!((w.frequency_hz / s.frequency_hz - 1.0).abs() < 1e-9);
+            }
+        }
+    }
+}
+
 /// The reduced K and M are symmetric bit for bit (only their lower
 /// triangle is ever summed), with ties eliminated as well, and equal the
 /// dense assembly's K where no coordinate is tied.

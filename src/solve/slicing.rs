@@ -1,0 +1,151 @@
+//! Every mode of a wide band of a large model, one slice at a time.
+//!
+//! Block Lanczos grows faster than linearly in the modes asked of one
+//! space (the space, its orthogonalisation and its Rayleigh–Ritz all grow
+//! with them), so a band holding hundreds of modes is cut into slices of
+//! about [`SLICE_MODES`]. A slice `[a, b)` is solved by shift-invert at its
+//! lower edge `a`: the `LDLᵀ` of `K − a M` is the operator, its negative
+//! pivots count the eigenvalues below `a` (Sylvester's inertia), and the
+//! wanted ones are the largest `θ = 1/(λ − a)`, the lowest above `a`.
+//! The slice ends between two found eigenvalues at the widest gap among
+//! the upper half of them; the `LDLᵀ` there counts the slice (every mode in
+//! it must have been found, else the missing ones are looked for with the
+//! found ones deflated) and is the next slice's operator.
+
+use std::sync::Arc;
+
+use faer::sparse::linalg::cholesky::SymbolicCholesky;
+
+use super::lanczos::{lowest_pairs, EigenPair, LanczosProblem};
+use super::shifted::{Pencil, ShiftedFactor};
+use super::sparse_assembly::SparseSystem;
+use super::SolveError;
+
+/// Modes solved for in one slice.
+pub const SLICE_MODES: usize = 40;
+
+/// A band with more modes than this (and no rigid-body modes) is solved
+/// in slices.
+pub const SLICED_ABOVE: usize = 2 * SLICE_MODES;
+
+/// Every eigenpair with `lo ≤ λ < hi` (rad²/s²), ascending, given that
+/// `count_hi` eigenvalues lie below `hi`; with the number found below `lo`
+/// (the first pair's index is that plus one). `lo` must be above every
+/// rigid-body eigenvalue (a grounded model, or a shift below zero);
+/// `start` (may be empty) starts the first slice's Krylov space.
+pub fn band_by_slices(
+    sys: &SparseSystem,
+    pencil: &Pencil,
+    symbolic: &Arc<SymbolicCholesky<usize>>,
+    norms: (f64, f64),
+    (lo, hi): (f64, f64),
+    start: &[Vec<f64>],
+    count_hi: usize,
+) -> Result<(Vec<EigenPair>, usize), SolveError> {
+    let (mut factor, below_lo) = factor_at(pencil, symbolic, lo)?;
+    let mut start = start.to_vec();
+    let (mut a, mut below_a) = (factor.sigma, below_lo);
+    let mut found: Vec<EigenPair> = Vec::new();
+    while below_a < count_hi {
+        let remaining = count_hi - below_a;
+        let problem = LanczosProblem {
+            k: &sys.stiffness,
+            m: &sys.mass,
+            factor: &factor,
+            k_norm: norms.0,
+            m_norm: norms.1,
+        };
+        if remaining <= SLICE_MODES + SLICE_MODES / 2 {
+            let mut last = lowest_pairs(&problem, remaining, &[], &std::mem::take(&mut start))?;
+            complete(&problem, &mut last, a, hi, remaining)?;
+            found.extend(last);
+            break;
+        }
+        let pairs = lowest_pairs(&problem, SLICE_MODES, &[], &std::mem::take(&mut start))?;
+        let Some(cut) = widest_gap(&pairs, a) else {
+            return Err(SolveError::Unconverged {
+                found: found.len() + pairs.len(),
+                wanted: count_hi - below_lo,
+            });
+        };
+        let b = 0.5 * (pairs[cut].value + pairs[cut + 1].value);
+        let (next, below_b) = factor_at(pencil, symbolic, b)?;
+        let b = next.sigma;
+        let mut slice: Vec<EigenPair> = pairs.into_iter().filter(|p| p.value < b).collect();
+        let expected = below_b.checked_sub(below_a).ok_or(SolveError::Eigen)?;
+        complete(&problem, &mut slice, a, b, expected)?;
+        found.extend(slice);
+        (factor, a, below_a) = (next, b, below_b);
+    }
+    found.sort_by(|x, y| x.value.total_cmp(&y.value));
+    Ok((found, below_lo))
+}
+
+/// The `LDLᵀ` of `K − σ M` at `sigma` (nudged off an eigenvalue it sits on
+/// to rounding) and the number of eigenvalues below its shift.
+fn factor_at(
+    pencil: &Pencil,
+    symbolic: &Arc<SymbolicCholesky<usize>>,
+    sigma: f64,
+) -> Result<(ShiftedFactor, usize), SolveError> {
+    for nudge in [0.0, -1e-9, 1e-9, -1e-7] {
+        if let Some(f) = pencil.factor_ldlt(symbolic, sigma + nudge * sigma.abs()) {
+            return Ok(f);
+        }
+    }
+    Err(SolveError::Eigen)
+}
+
+/// Where a slice ends: the index `j` (in the upper half of `pairs`, all at
+/// or above `a`) with the widest relative gap to `j + 1`, so that the next
+/// shift lies well clear of both.
+fn widest_gap(pairs: &[EigenPair], a: f64) -> Option<usize> {
+    if pairs.len() < 4 || pairs.iter().any(|p| p.value < a) {
+        return None;
+    }
+    (pairs.len() / 2..pairs.len() - 1)
+        .map(|j| {
+            let (lo, hi) = (pairs[j].value, pairs[j + 1].value);
+            (j, (hi - lo) / hi.abs().max(f64::MIN_POSITIVE))
+        })
+        .filter(|&(_, gap)| gap > 1e-9)
+        .max_by(|x, y| x.1.total_cmp(&y.1))
+        .map(|(j, _)| j)
+}
+
+/// Makes `have` hold exactly the `expected` eigenpairs in `[a, b)` (the
+/// Sturm count): the ones outside are dropped, and missing ones are looked
+/// for from `problem`'s shift with the found ones deflated (they are then
+/// the lowest left above `a`), up to four times.
+fn complete(
+    problem: &LanczosProblem<'_>,
+    have: &mut Vec<EigenPair>,
+    a: f64,
+    b: f64,
+    expected: usize,
+) -> Result<(), SolveError> {
+    have.retain(|p| p.value >= a && p.value < b);
+    for _ in 0..4 {
+        if have.len() == expected {
+            return Ok(());
+        }
+        if have.len() > expected {
+            return Err(SolveError::Eigen);
+        }
+        let deflated: Vec<Vec<f64>> = have.iter().map(|p| p.vector.clone()).collect();
+        let more = lowest_pairs(problem, expected - have.len(), &deflated, &[])?;
+        let before = have.len();
+        have.extend(more.into_iter().filter(|p| p.value >= a && p.value < b));
+        if have.len() == before {
+            break;
+        }
+    }
+    if have.len() == expected {
+        Ok(())
+    } else {
+        Err(SolveError::Unconverged {
+            found: have.len(),
+            wanted: expected,
+        })
+    }
+}

@@ -61,8 +61,10 @@ pub fn band_by_slices(
             found.extend(last);
             break;
         }
-        let pairs = lowest_pairs(&problem, SLICE_MODES, &[], &std::mem::take(&mut start))?;
-        let Some(cut) = widest_gap(&pairs, a) else {
+        let mut pairs = lowest_pairs(&problem, SLICE_MODES, &[], &std::mem::take(&mut start))?;
+        // One on the edge to rounding belongs to the slice below.
+        pairs.retain(|p| p.value >= a);
+        let Some(cut) = widest_gap(&pairs) else {
             return Err(SolveError::Unconverged {
                 found: found.len() + pairs.len(),
                 wanted: count_hi - below_lo,
@@ -96,21 +98,22 @@ fn factor_at(
     Err(SolveError::Eigen)
 }
 
-/// Where a slice ends: the index `j` (in the upper half of `pairs`, all at
-/// or above `a`) with the widest relative gap to `j + 1`, so that the next
-/// shift lies well clear of both.
-fn widest_gap(pairs: &[EigenPair], a: f64) -> Option<usize> {
-    if pairs.len() < 4 || pairs.iter().any(|p| p.value < a) {
-        return None;
-    }
-    (pairs.len() / 2..pairs.len() - 1)
-        .map(|j| {
-            let (lo, hi) = (pairs[j].value, pairs[j + 1].value);
-            (j, (hi - lo) / hi.abs().max(f64::MIN_POSITIVE))
-        })
-        .filter(|&(_, gap)| gap > 1e-9)
-        .max_by(|x, y| x.1.total_cmp(&y.1))
-        .map(|(j, _)| j)
+/// Where a slice ends: the index `j` with the widest relative gap from
+/// pair `j` to `j + 1` (ascending pairs), so that the next shift lies well
+/// clear of both; looked for in the upper half first (long slices), then
+/// anywhere. `None` when every pair is the same eigenvalue to rounding.
+fn widest_gap(pairs: &[EigenPair]) -> Option<usize> {
+    let widest = |from: usize| {
+        (from..pairs.len().saturating_sub(1))
+            .map(|j| {
+                let (lo, hi) = (pairs[j].value, pairs[j + 1].value);
+                (j, (hi - lo) / hi.abs().max(f64::MIN_POSITIVE))
+            })
+            .filter(|&(_, gap)| gap > 1e-9)
+            .max_by(|x, y| x.1.total_cmp(&y.1))
+            .map(|(j, _)| j)
+    };
+    widest(pairs.len() / 2).or_else(|| widest(0))
 }
 
 /// Makes `have` hold exactly the `expected` eigenpairs in `[a, b)` (the

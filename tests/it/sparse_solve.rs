@@ -180,11 +180,16 @@ fn automatic_choice_is_dense_for_small_models_and_reported() {
 
 /// A band of hundreds of modes is solved slice by slice (each slice
 /// bounded by Sturm counts); every mode comes out, numbered as the dense
-/// solve numbers it, from 0 Hz and from inside the spectrum, with a soft
-/// local mode far below the rest as well.
+/// solve numbers it, from 0 Hz and from inside the spectrum, on a lattice
+/// with repeated frequencies (no cut may fall inside a pair) and with a
+/// soft local mode far below the rest as well.
 #[test]
 fn a_wide_band_is_solved_in_slices_and_misses_no_mode() {
-    for model in [lattice(8, 6, true), lattice_with_a_sensor()] {
+    for model in [
+        lattice(8, 6, true),
+        lattice(8, 6, false),
+        lattice_with_a_sensor(),
+    ] {
         let dense = solve(&model).unwrap();
         let n = dense.modes.len();
         let f = |i: usize| dense.modes[i].frequency_hz;

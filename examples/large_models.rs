@@ -20,7 +20,9 @@ use std::io::Write;
 use std::path::Path;
 use std::time::Instant;
 
-use modescope::model::synthetic::{lattice, mirror_segment_mass_kg, segmented_mirror as mirror};
+use modescope::model::synthetic::{
+    lattice, mirror_segment_mass_kg, segmented_mirror as mirror, with_soft_sensor,
+};
 use modescope::model::{Model, StiffnessForm};
 use modescope::solve::sparse_assembly::assemble_sparse;
 use modescope::solve::{solve_selected, solve_warm, Selection, SolverChoice, WarmStart};
@@ -60,38 +62,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     Ok(())
-}
-
-/// `model` with a 50 g sensor (10 mm square) on a soft mount (50 N/m,
-/// 0.1 N·m/rad) at 0.4 m above the first body's origin.
-fn with_soft_sensor(mut model: Model) -> Model {
-    use modescope::model::{Body, Connection, Surface};
-    use nalgebra::{Matrix3, Vector3};
-    let com = Vector3::new(0.0, 0.0, 0.4);
-    model.bodies.push(Body {
-        name: "sensor".into(),
-        mass_kg: 0.05,
-        com,
-        inertia: Matrix3::identity() * 1e-5,
-        surfaces: vec![Surface {
-            center: com,
-            half_u: Vector3::new(0.01, 0.0, 0.0),
-            half_v: Vector3::new(0.0, 0.01, 0.0),
-        }],
-    });
-    model.connections.push(Connection {
-        name: "sensor_mount".into(),
-        body_a: Some(0),
-        body_b: Some(model.bodies.len() - 1),
-        point: com,
-        role: None,
-        stiffness: StiffnessForm::Diagonal {
-            k: vec![50.0, 50.0, 50.0, 0.1, 0.1, 0.1],
-            axes: None,
-        },
-        loss_factor: None,
-    });
-    model
 }
 
 /// Cold solve, then 50 slider steps (one link's axial stiffness moving by

@@ -307,3 +307,35 @@ pub fn segmented_mirror(outer_m: f64, inner_m: f64) -> Model {
         damping: Default::default(),
     }
 }
+
+/// `model` with a 50 g sensor (10 mm square plate, inertia 1e-5 kg·m²)
+/// on a soft mount (50 N/m, 0.1 N·m/rad) 0.4 m above the origin, on the
+/// first body: six local modes (5 and 16 Hz on a tile lattice) far below
+/// the rigid motions of the whole on its mounts.
+pub fn with_soft_sensor(mut model: Model) -> Model {
+    let com = Vector3::new(0.0, 0.0, 0.4);
+    model.bodies.push(Body {
+        name: "sensor".into(),
+        mass_kg: 0.05,
+        com,
+        inertia: Matrix3::identity() * 1e-5,
+        surfaces: vec![Surface {
+            center: com,
+            half_u: Vector3::new(0.01, 0.0, 0.0),
+            half_v: Vector3::new(0.0, 0.01, 0.0),
+        }],
+    });
+    model.connections.push(Connection {
+        name: "sensor_mount".into(),
+        body_a: Some(0),
+        body_b: Some(model.bodies.len() - 1),
+        point: com,
+        role: None,
+        stiffness: StiffnessForm::Diagonal {
+            k: vec![50.0, 50.0, 50.0, 0.1, 0.1, 0.1],
+            axes: None,
+        },
+        loss_factor: None,
+    });
+    model
+}

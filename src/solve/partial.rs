@@ -970,35 +970,9 @@ mod tests {
 
     #[test]
     fn a_split_shift_finds_the_local_modes_under_it_apart() {
-        use crate::model::{Body, Connection, Surface};
-        use nalgebra::{Matrix3, Vector3};
         // A 50 g sensor on a soft mount on one tile: six local modes (5 and
         // 16 Hz) under the lattice's 37 Hz.
-        let mut model = lattice(6, 5, true);
-        let com = Vector3::new(0.0, 0.0, 0.4);
-        model.bodies.push(Body {
-            name: "sensor".into(),
-            mass_kg: 0.05,
-            com,
-            inertia: Matrix3::identity() * 1e-5,
-            surfaces: vec![Surface {
-                center: com,
-                half_u: Vector3::new(0.01, 0.0, 0.0),
-                half_v: Vector3::new(0.0, 0.01, 0.0),
-            }],
-        });
-        model.connections.push(Connection {
-            name: "sensor_mount".into(),
-            body_a: Some(0),
-            body_b: Some(model.bodies.len() - 1),
-            point: com,
-            role: None,
-            stiffness: crate::model::StiffnessForm::Diagonal {
-                k: vec![50.0, 50.0, 50.0, 0.1, 0.1, 0.1],
-                axes: None,
-            },
-            loss_factor: None,
-        });
+        let model = crate::model::synthetic::with_soft_sensor(lattice(6, 5, true));
         let sys = assemble_sparse(&model).unwrap();
         let pencil = Pencil::of_system(&sys);
         let symbolic = pencil.analyse().unwrap();

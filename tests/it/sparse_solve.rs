@@ -3,7 +3,7 @@
 //! repeated frequencies of a symmetric lattice all come out, bands count
 //! every mode (Sturm), rigid-body modes of a floating model are exact.
 
-use modescope::model::synthetic::{lattice, plate_row};
+use modescope::model::synthetic::{lattice, plate_row, with_soft_sensor};
 use modescope::model::{Floor, Model, RigidKind, StiffnessForm};
 use modescope::solve::{solve, solve_selected, ModeSet, Selection, SolverChoice};
 
@@ -255,34 +255,7 @@ fn sparse_matrices_are_exactly_symmetric_and_match_the_dense_assembly() {
 /// A lattice with a light sensor on a soft mount on one tile: its lowest
 /// mode is local, far below the rigid motions of the whole on the legs.
 fn lattice_with_a_sensor() -> Model {
-    use modescope::model::{Body, Connection, Surface};
-    use nalgebra::{Matrix3, Vector3};
-    let mut model = lattice(6, 5, true);
-    let com = Vector3::new(0.0, 0.0, 0.4);
-    model.bodies.push(Body {
-        name: "sensor".into(),
-        mass_kg: 0.05,
-        com,
-        inertia: Matrix3::identity() * 1e-5,
-        surfaces: vec![Surface {
-            center: com,
-            half_u: Vector3::new(0.01, 0.0, 0.0),
-            half_v: Vector3::new(0.0, 0.01, 0.0),
-        }],
-    });
-    model.connections.push(Connection {
-        name: "sensor_mount".into(),
-        body_a: Some(0),
-        body_b: Some(model.bodies.len() - 1),
-        point: com,
-        role: None,
-        stiffness: StiffnessForm::Diagonal {
-            k: vec![50.0, 50.0, 50.0, 0.1, 0.1, 0.1],
-            axes: None,
-        },
-        loss_factor: None,
-    });
-    model
+    with_soft_sensor(lattice(6, 5, true))
 }
 
 #[test]

@@ -171,7 +171,7 @@ fn cycles(
     let locked = Locked::new(p, deflated);
     let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
     let mut space = Space::new(n, sizes.max_dim);
-    let mut pending = Pending::new(start_block(n, sizes.block, start, &mut seed));
+    let mut pending = Pending::new(start_block(p, sizes.block, start, &mut seed)?);
     pending.project(p, &locked, &space);
     // The operator residual a pair must show before it is certified. The
     // backward error on the pencil is mostly far below it, so the first
@@ -200,7 +200,7 @@ fn cycles(
             }
             retried = true;
             let cols = (room - space.len).min(sizes.block);
-            pending = Pending::new(random_block(n, cols, &mut seed));
+            pending = Pending::new(random_in_range(p, cols, &mut seed)?);
             pending.project(p, &locked, &space);
             continue;
         }
@@ -242,16 +242,42 @@ fn cycles(
 }
 
 /// The block a Krylov space starts from: the start vectors, or `block`
-/// random ones.
-fn start_block(n: usize, block: usize, start: &[Vec<f64>], seed: &mut u64) -> Mat<f64> {
+/// random ones in the operator's range.
+fn start_block(
+    p: &LanczosProblem<'_>,
+    block: usize,
+    start: &[Vec<f64>],
+    seed: &mut u64,
+) -> Result<Mat<f64>, SolveError> {
     if start.is_empty() {
-        return random_block(n, block, seed);
+        return random_in_range(p, block, seed);
     }
-    let mut x = Mat::<f64>::zeros(n, start.len());
+    let mut x = Mat::<f64>::zeros(p.k.ncols(), start.len());
     for (j, v) in start.iter().enumerate() {
         x.col_as_slice_mut(j).copy_from_slice(v);
     }
-    x
+    Ok(x)
+}
+
+/// `A r` for `cols` random `r`. With a singular mass matrix (coordinates
+/// without mass or inertia) a random vector has a part in its null space
+/// that no eigenvector of a finite eigenvalue has, and that `A` never
+/// removes from a space that holds it: every Ritz vector would keep it and
+/// fail its residual on the pencil. The images of `A` lie where those
+/// eigenvectors do (the spectral transformation's purification,
+/// Ericsson & Ruhe 1980); for a regular `M` it costs one block solve.
+fn random_in_range(
+    p: &LanczosProblem<'_>,
+    cols: usize,
+    seed: &mut u64,
+) -> Result<Mat<f64>, SolveError> {
+    let r = random_block(p.k.ncols(), cols, seed);
+    let mut x = Mat::<f64>::zeros(r.nrows(), cols);
+    for j in 0..cols {
+        sparse_matvec(p.m, r.col_as_slice(j), x.col_as_slice_mut(j));
+    }
+    p.factor.solve_in_place(x.as_mut())?;
+    Ok(x)
 }
 
 fn random_block(n: usize, cols: usize, seed: &mut u64) -> Mat<f64> {

@@ -16,6 +16,7 @@ mod diagnose_families;
 mod diagnose_hidden;
 mod examples;
 mod fuzz;
+mod harwell_boeing;
 mod large_models;
 mod model_forms;
 mod physics;

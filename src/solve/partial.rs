@@ -28,7 +28,7 @@ use super::lanczos::{
 };
 use super::modes::{describe_modes, rigid_influence, ModeEntry, SolverReport};
 use super::shifted::{Pencil, ShiftedFactor};
-use super::slicing::{band_by_slices, SLICED_ABOVE};
+use super::slicing::{factor_at, Slicer, SLICED_ABOVE, SLICED_ABOVE_FLOATING};
 use super::sparse_assembly::{
     assemble_sparse, norm_one, sparse_matvec, SparseAssemblyError, SparseSystem,
 };
@@ -226,45 +226,52 @@ fn sparse_selected(
         )));
     }
     let (k_norm, m_norm) = (norm_one(&sys.stiffness), norm_one(&sys.mass));
-    // A wide band of a grounded model: slice by slice (`slicing.rs`).
+    // A wide band: slice by slice (`slicing.rs`).
+    let rigid_vectors: Vec<Vec<f64>> = rigid.iter().map(|p| p.vector.clone()).collect();
+    let slicer = Slicer {
+        sys,
+        pencil: &pencil,
+        symbolic: &symbolic,
+        norms: (k_norm, m_norm),
+        deflated: &rigid_vectors,
+    };
     let sliced = match (selection, lambda_max) {
         (Selection::Band { fmin_hz, .. }, Some(lmax))
-            if rigid.is_empty() && wanted.saturating_sub(first_index) > SLICED_ABOVE =>
+            if wanted.saturating_sub(first_index) > sliced_above(&rigid) =>
         {
-            // From 0 Hz, the first slice starts where a cold lowest-modes
-            // solve would: at a guessed shift under the lowest mode, from
-            // the rigid motions, when one has an `LLᵀ`.
-            let (lo, start) = if fmin_hz > 0.0 {
-                ((2.0 * std::f64::consts::PI * fmin_hz).powi(2), Vec::new())
+            let edge = if fmin_hz > 0.0 {
+                let lmin = (2.0 * std::f64::consts::PI * fmin_hz).powi(2);
+                Some((factor_at(&pencil, &symbolic, lmin)?, Vec::new()))
+            } else if rigid.is_empty() {
+                Some(grounded_band_edge(model, sys, &pencil, &symbolic, sigma)?)
             } else {
-                rigid_guess(model, sys)
-                    .and_then(|(basis, u)| {
-                        GUESS_FRACTIONS
-                            .iter()
-                            .map(|f| f * u)
-                            .find(|&s| pencil.factor_llt(&symbolic, s).is_ok())
-                            .map(|s| (s, basis))
-                    })
-                    .unwrap_or((sigma, Vec::new()))
+                floating_band_edge(&pencil, &symbolic, threshold_hz, rigid.len())?
             };
-            let norms = (k_norm, m_norm);
-            let edges = (lo, lmax);
-            Some(band_by_slices(
-                sys, &pencil, &symbolic, norms, edges, &start, wanted,
-            )?)
+            match edge {
+                Some((lower, start)) => Some(slicer.band(lower, lmax, &start, wanted)?),
+                None => None,
+            }
         }
         _ => None,
     };
     let is_sliced = sliced.is_some();
+    // The rigid-body modes heading `pairs` (a sliced band holds them only
+    // when it starts at 0 Hz).
+    let mut rigid_count = rigid.len();
     let (pairs, checked_below, shift, offset) = if let Some((pairs, below)) = sliced {
-        (pairs, lambda_max, None, below)
+        if first_index == 0 && !rigid.is_empty() {
+            let all: Vec<EigenPair> = rigid.iter().cloned().chain(pairs).collect();
+            (all, lambda_max, None, below - rigid.len())
+        } else {
+            rigid_count = 0;
+            (pairs, lambda_max, None, below)
+        }
     } else {
         let warm_start: Vec<Vec<f64>> = if warm.dof == n {
             warm.vectors.clone()
         } else {
             Vec::new()
         };
-        let rigid_vecs: Vec<Vec<f64>> = rigid.iter().map(|p| p.vector.clone()).collect();
         // A slider's next value: the last shift, if it is still below the
         // spectrum (its LLᵀ exists), with the last modes as the start.
         let reused = match warm.shift {
@@ -352,7 +359,8 @@ fn sparse_selected(
                     factor: &factor,
                     ..problem
                 };
-                (pairs, checked_below) = check.find(&problem, &rigid, &rigid_vecs, wanted, &[])?;
+                (pairs, checked_below) =
+                    check.find(&problem, &rigid, &rigid_vectors, wanted, &[])?;
             }
         }
         if short(&pairs, checked_below) {
@@ -363,7 +371,6 @@ fn sparse_selected(
         }
         (pairs, checked_below, shift, 0)
     };
-    let rigid_count = rigid.len();
     let mut entries = Vec::new();
     for (j, p) in pairs.iter().enumerate() {
         let index = offset + j + 1;
@@ -619,6 +626,57 @@ fn near_shift(
     }
     Ok(None)
 }
+
+/// Above how many modes a band is sliced, for a model with these exact
+/// rigid-body modes (none: grounded).
+fn sliced_above(rigid: &[EigenPair]) -> usize {
+    if rigid.is_empty() {
+        SLICED_ABOVE
+    } else {
+        SLICED_ABOVE_FLOATING
+    }
+}
+
+/// Where a band from 0 Hz of a grounded model starts its slices: where a
+/// cold lowest-modes solve would, at a guessed shift under the lowest mode
+/// (its `LDLᵀ` with no negative pivot, the rigid motions as the start), else
+/// at the far shift `sigma` (rad²/s², below zero).
+fn grounded_band_edge(
+    model: &Model,
+    sys: &SparseSystem,
+    pencil: &Pencil,
+    symbolic: &Arc<SymbolicCholesky<usize>>,
+    sigma: f64,
+) -> Result<BandEdge, SolveError> {
+    if let Some((basis, u)) = rigid_guess(model, sys) {
+        for fraction in GUESS_FRACTIONS {
+            if let Some((factor, 0)) = pencil.factor_ldlt(symbolic, fraction * u) {
+                return Ok(((factor, 0), basis));
+            }
+        }
+    }
+    Ok((factor_at(pencil, symbolic, sigma)?, Vec::new()))
+}
+
+/// Where a band from 0 Hz of a floating model starts its slices: at the
+/// rigid-body threshold (Hz), above the exact rigid modes (deflated from
+/// every slice) and below every elastic one, which the count there proves
+/// (`None` when more than the `rigid` modes lie below it: a mechanism or a
+/// mode under the threshold, left to the single space).
+fn floating_band_edge(
+    pencil: &Pencil,
+    symbolic: &Arc<SymbolicCholesky<usize>>,
+    threshold_hz: f64,
+    rigid: usize,
+) -> Result<Option<BandEdge>, SolveError> {
+    let lo = (2.0 * std::f64::consts::PI * threshold_hz).powi(2);
+    let (factor, below) = factor_at(pencil, symbolic, lo)?;
+    Ok((below == rigid).then(|| ((factor, below), Vec::new())))
+}
+
+/// The `LDLᵀ` at a band's lower edge with the count below it, and the
+/// vectors its first slice starts from.
+type BandEdge = ((ShiftedFactor, usize), Vec<Vec<f64>>);
 
 /// Fractions of the rigid motions' Rayleigh–Ritz value tried as shifts,
 /// in turn. The lowest eigenvalue of the irregular tile lattices lies at

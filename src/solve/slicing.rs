@@ -10,7 +10,9 @@
 //! The slice ends between two found eigenvalues at the widest gap among
 //! the upper half of them; the `LDLᵀ` there counts the slice (every mode in
 //! it must have been found, else the missing ones are looked for with the
-//! found ones deflated) and is the next slice's operator.
+//! found ones deflated) and is the next slice's operator. A free-floating
+//! model's rigid-body modes lie below every slice and are kept out of
+//! each slice's Krylov space (deflated).
 
 use std::sync::Arc;
 
@@ -24,68 +26,138 @@ use super::SolveError;
 /// Modes solved for in one slice.
 pub const SLICE_MODES: usize = 40;
 
-/// A band with more modes than this (and no rigid-body modes) is solved
-/// in slices.
+/// A band of a grounded model with more modes than this is solved in
+/// slices.
 pub const SLICED_ABOVE: usize = 2 * SLICE_MODES;
 
-/// Every eigenpair with `lo ≤ λ < hi` (rad²/s²), ascending, given that
-/// `count_hi` eigenvalues lie below `hi`; with the number found below `lo`
-/// (the first pair's index is that plus one). `lo` must be above every
-/// rigid-body eigenvalue (a grounded model, or a shift below zero);
-/// `start` (may be empty) starts the first slice's Krylov space.
-pub fn band_by_slices(
-    sys: &SparseSystem,
-    pencil: &Pencil,
-    symbolic: &Arc<SymbolicCholesky<usize>>,
-    norms: (f64, f64),
-    (lo, hi): (f64, f64),
-    start: &[Vec<f64>],
-    count_hi: usize,
-) -> Result<(Vec<EigenPair>, usize), SolveError> {
-    let (mut factor, below_lo) = factor_at(pencil, symbolic, lo)?;
-    let mut start = start.to_vec();
-    let (mut a, mut below_a) = (factor.sigma, below_lo);
-    let mut found: Vec<EigenPair> = Vec::new();
-    while below_a < count_hi {
-        let remaining = count_hi - below_a;
-        let problem = LanczosProblem {
-            k: &sys.stiffness,
-            m: &sys.mass,
-            factor: &factor,
-            k_norm: norms.0,
-            m_norm: norms.1,
-        };
-        if remaining <= SLICE_MODES + SLICE_MODES / 2 {
-            let mut last = lowest_pairs(&problem, remaining, &[], &std::mem::take(&mut start))?;
-            complete(&problem, &mut last, a, hi, remaining)?;
-            found.extend(last);
-            break;
+/// The same for a free-floating model. Seen from a shift at zero, its
+/// elastic modes spread over decades and one Krylov space resolves them
+/// quickly; the slices pay off only for many more (a free 30 × 30 tile
+/// lattice, 5 400 coordinates: 274 modes 1.8 s in one space against 4.1 s
+/// in slices, 544 modes 9.5 against 8.9 s, 1 066 modes 26.9 against
+/// 15.5 s).
+pub const SLICED_ABOVE_FLOATING: usize = 500;
+
+/// A model's pencil and what slicing its spectrum needs.
+pub struct Slicer<'a> {
+    /// The assembled system (its `K` and `M` for the residuals).
+    pub sys: &'a SparseSystem,
+    /// The pencil the factors are taken of.
+    pub pencil: &'a Pencil,
+    /// Its symbolic factorisation.
+    pub symbolic: &'a Arc<SymbolicCholesky<usize>>,
+    /// `(‖K‖₁, ‖M‖₁)`.
+    pub norms: (f64, f64),
+    /// `M`-orthonormal vectors kept out of every slice (the rigid-body
+    /// modes of a floating model, all below the band).
+    pub deflated: &'a [Vec<f64>],
+}
+
+impl Slicer<'_> {
+    /// Every eigenpair with `lo ≤ λ < hi` (rad²/s²), ascending, given the
+    /// `LDLᵀ` at `lo` with the number of eigenvalues below it (`lower`, from
+    /// [`factor_at`]) and that `count_hi` lie below `hi`; with the number
+    /// below `lo` (the first pair's index is that plus one). Every
+    /// eigenvalue below `lo` that is not deflated must be unwanted: `lo`
+    /// lies above the rigid-body modes. `start` (may be empty) starts the
+    /// first slice's Krylov space.
+    pub fn band(
+        &self,
+        lower: (ShiftedFactor, usize),
+        hi: f64,
+        start: &[Vec<f64>],
+        count_hi: usize,
+    ) -> Result<(Vec<EigenPair>, usize), SolveError> {
+        let (pencil, symbolic) = (self.pencil, self.symbolic);
+        let (mut factor, below_lo) = lower;
+        let mut start = start.to_vec();
+        let (mut a, mut below_a) = (factor.sigma, below_lo);
+        let mut found: Vec<EigenPair> = Vec::new();
+        while below_a < count_hi {
+            let remaining = count_hi - below_a;
+            let problem = LanczosProblem {
+                k: &self.sys.stiffness,
+                m: &self.sys.mass,
+                factor: &factor,
+                k_norm: self.norms.0,
+                m_norm: self.norms.1,
+            };
+            let take = std::mem::take(&mut start);
+            if remaining <= SLICE_MODES + SLICE_MODES / 2 {
+                let mut last = lowest_pairs(&problem, remaining, self.deflated, &take)?;
+                self.complete(&problem, &mut last, a, hi, remaining)?;
+                found.extend(last);
+                break;
+            }
+            let mut pairs = lowest_pairs(&problem, SLICE_MODES, self.deflated, &take)?;
+            // One on the edge to rounding belongs to the slice below.
+            pairs.retain(|p| p.value >= a);
+            let Some(cut) = widest_gap(&pairs) else {
+                return Err(SolveError::Unconverged {
+                    found: found.len() + pairs.len(),
+                    wanted: count_hi - below_lo,
+                });
+            };
+            let b = 0.5 * (pairs[cut].value + pairs[cut + 1].value);
+            let (next, below_b) = factor_at(pencil, symbolic, b)?;
+            let b = next.sigma;
+            let mut slice: Vec<EigenPair> = pairs.into_iter().filter(|p| p.value < b).collect();
+            let expected = below_b.checked_sub(below_a).ok_or(SolveError::Eigen)?;
+            self.complete(&problem, &mut slice, a, b, expected)?;
+            found.extend(slice);
+            (factor, a, below_a) = (next, b, below_b);
         }
-        let mut pairs = lowest_pairs(&problem, SLICE_MODES, &[], &std::mem::take(&mut start))?;
-        // One on the edge to rounding belongs to the slice below.
-        pairs.retain(|p| p.value >= a);
-        let Some(cut) = widest_gap(&pairs) else {
-            return Err(SolveError::Unconverged {
-                found: found.len() + pairs.len(),
-                wanted: count_hi - below_lo,
-            });
-        };
-        let b = 0.5 * (pairs[cut].value + pairs[cut + 1].value);
-        let (next, below_b) = factor_at(pencil, symbolic, b)?;
-        let b = next.sigma;
-        let mut slice: Vec<EigenPair> = pairs.into_iter().filter(|p| p.value < b).collect();
-        let expected = below_b.checked_sub(below_a).ok_or(SolveError::Eigen)?;
-        complete(&problem, &mut slice, a, b, expected)?;
-        found.extend(slice);
-        (factor, a, below_a) = (next, b, below_b);
+        found.sort_by(|x, y| x.value.total_cmp(&y.value));
+        Ok((found, below_lo))
     }
-    found.sort_by(|x, y| x.value.total_cmp(&y.value));
-    Ok((found, below_lo))
+
+    /// Makes `have` hold exactly the `expected` eigenpairs in `[a, b)` (the
+    /// Sturm count): the ones outside are dropped, and missing ones are
+    /// looked for from `problem`'s shift with the found ones deflated too
+    /// (they are then the lowest left above `a`), up to four times.
+    fn complete(
+        &self,
+        problem: &LanczosProblem<'_>,
+        have: &mut Vec<EigenPair>,
+        a: f64,
+        b: f64,
+        expected: usize,
+    ) -> Result<(), SolveError> {
+        have.retain(|p| p.value >= a && p.value < b);
+        for _ in 0..4 {
+            if have.len() == expected {
+                return Ok(());
+            }
+            if have.len() > expected {
+                return Err(SolveError::Eigen);
+            }
+            let deflated: Vec<Vec<f64>> = self
+                .deflated
+                .iter()
+                .cloned()
+                .chain(have.iter().map(|p| p.vector.clone()))
+                .collect();
+            let more = lowest_pairs(problem, expected - have.len(), &deflated, &[])?;
+            let before = have.len();
+            have.extend(more.into_iter().filter(|p| p.value >= a && p.value < b));
+            if have.len() == before {
+                break;
+            }
+        }
+        if have.len() == expected {
+            Ok(())
+        } else {
+            Err(SolveError::Unconverged {
+                found: have.len(),
+                wanted: expected,
+            })
+        }
+    }
 }
 
 /// The `LDLᵀ` of `K − σ M` at `sigma` (nudged off an eigenvalue it sits on
 /// to rounding) and the number of eigenvalues below its shift.
-fn factor_at(
+pub fn factor_at(
     pencil: &Pencil,
     symbolic: &Arc<SymbolicCholesky<usize>>,
     sigma: f64,
@@ -114,41 +186,4 @@ fn widest_gap(pairs: &[EigenPair]) -> Option<usize> {
             .map(|(j, _)| j)
     };
     widest(pairs.len() / 2).or_else(|| widest(0))
-}
-
-/// Makes `have` hold exactly the `expected` eigenpairs in `[a, b)` (the
-/// Sturm count): the ones outside are dropped, and missing ones are looked
-/// for from `problem`'s shift with the found ones deflated (they are then
-/// the lowest left above `a`), up to four times.
-fn complete(
-    problem: &LanczosProblem<'_>,
-    have: &mut Vec<EigenPair>,
-    a: f64,
-    b: f64,
-    expected: usize,
-) -> Result<(), SolveError> {
-    have.retain(|p| p.value >= a && p.value < b);
-    for _ in 0..4 {
-        if have.len() == expected {
-            return Ok(());
-        }
-        if have.len() > expected {
-            return Err(SolveError::Eigen);
-        }
-        let deflated: Vec<Vec<f64>> = have.iter().map(|p| p.vector.clone()).collect();
-        let more = lowest_pairs(problem, expected - have.len(), &deflated, &[])?;
-        let before = have.len();
-        have.extend(more.into_iter().filter(|p| p.value >= a && p.value < b));
-        if have.len() == before {
-            break;
-        }
-    }
-    if have.len() == expected {
-        Ok(())
-    } else {
-        Err(SolveError::Unconverged {
-            found: have.len(),
-            wanted: expected,
-        })
-    }
 }

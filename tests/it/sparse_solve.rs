@@ -217,6 +217,60 @@ fn a_wide_band_is_solved_in_slices_and_misses_no_mode() {
     }
 }
 
+/// A free-floating model's wide band, in slices above its rigid-body
+/// modes (deflated from each slice): from 0 Hz it holds the six rigid
+/// modes at 0 Hz and then every elastic one; from above them, every mode
+/// with the index it has in the whole spectrum.
+#[test]
+fn a_wide_band_of_a_floating_model_is_solved_in_slices_and_misses_no_mode() {
+    let mut model = lattice(12, 8, true);
+    model.floor = Floor::Free;
+    let dense = solve(&model).unwrap();
+    let n = dense.modes.len();
+    let f = |i: usize| dense.modes[i].frequency_hz;
+    let fmax_all = f(n - 1);
+    for (fmin, fmax) in [
+        (0.0, f(n - 9) * 1.0001),
+        (f(10) * 0.9999, f(n - 9) * 1.0001),
+    ] {
+        let want: Vec<_> = dense
+            .modes
+            .iter()
+            .filter(|m| {
+                (m.rigid_body && fmin == 0.0) || (m.frequency_hz >= fmin && m.frequency_hz <= fmax)
+            })
+            .collect();
+        // More than the 500 above which a floating model's band is sliced.
+        assert!(want.len() > 500, "{}", want.len());
+        let sp = sparse(
+            &model,
+            Selection::Band {
+                fmin_hz: fmin,
+                fmax_hz: fmax,
+            },
+        );
+        assert_eq!(sp.modes.len(), want.len(), "{fmin}..{fmax} Hz");
+        for (w, s) in want.iter().zip(&sp.modes) {
+            assert_eq!(w.index, s.index);
+            assert_eq!(w.rigid_body, s.rigid_body, "mode {}", w.index);
+            let scale = if w.rigid_body {
+                fmax_all
+            } else {
+                w.frequency_hz
+            };
+            let rel = (w.frequency_hz - s.frequency_hz).abs() / scale;
+            // The dense solve leaves rigid modes at rounding, not at 0.
+            assert!(
+                rel < 1e-9 || (w.rigid_body && rel < 1e-6),
+                "mode {}: {} against {} ({rel:e})",
+                w.index,
+                w.frequency_hz,
+                s.frequency_hz
+            );
+        }
+    }
+}
+
 /// The reduced K and M are symmetric bit for bit (only their lower
 /// triangle is ever summed), with ties eliminated as well, and equal the
 /// dense assembly's K where no coordinate is tied.

@@ -27,8 +27,14 @@ use super::SolveError;
 pub const SLICE_MODES: usize = 40;
 
 /// A band of a grounded model with more modes than this is solved in
-/// slices.
-pub const SLICED_ABOVE: usize = 2 * SLICE_MODES;
+/// slices. Below it one Krylov space is faster, if larger in memory: a
+/// 30 × 30 tile lattice (5 400 coordinates) took 0.85 s for 100 modes in
+/// one space against 1.5 s in slices, 200 modes 6.5 against 3.7 s; the
+/// 100 × 100 lattice (60 000) 110 modes 7.9 against 15.2 s, 164 modes
+/// 15.2 against 24.9 s (894 against 540 MB), 241 modes 27.6 against
+/// 41.7 s (1.18 GB against 650 MB); 1 000 tiles, 1 037 modes: 17–21 s in
+/// slices, more than 200 s in one space.
+pub const SLICED_ABOVE: usize = 4 * SLICE_MODES;
 
 /// The same for a free-floating model. Seen from a shift at zero, its
 /// elastic modes spread over decades and one Krylov space resolves them

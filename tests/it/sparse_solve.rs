@@ -188,19 +188,22 @@ fn a_wide_band_is_solved_in_slices_and_misses_no_mode() {
     for model in [
         lattice(8, 6, true),
         lattice(8, 6, false),
-        lattice_with_a_sensor(),
+        with_soft_sensor(lattice(8, 6, true)),
     ] {
         let dense = solve(&model).unwrap();
         let n = dense.modes.len();
         let f = |i: usize| dense.modes[i].frequency_hz;
-        for (fmin, fmax) in [(0.0, f(n / 2) * 1.0001), (f(8) * 0.9999, f(n - 9) * 1.0001)] {
+        for (fmin, fmax) in [
+            (0.0, f(3 * n / 4) * 1.0001),
+            (f(8) * 0.9999, f(n - 9) * 1.0001),
+        ] {
             let want: Vec<_> = dense
                 .modes
                 .iter()
                 .filter(|m| m.frequency_hz >= fmin && m.frequency_hz <= fmax)
                 .collect();
-            // More than the 80 above which a band is sliced.
-            assert!(want.len() > 80, "{}", want.len());
+            // More than the 160 above which a band is sliced.
+            assert!(want.len() > 160, "{}", want.len());
             let sp = sparse(
                 &model,
                 Selection::Band {

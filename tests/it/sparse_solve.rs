@@ -193,29 +193,12 @@ fn a_wide_band_is_solved_in_slices_and_misses_no_mode() {
         let dense = solve(&model).unwrap();
         let n = dense.modes.len();
         let f = |i: usize| dense.modes[i].frequency_hz;
-        for (fmin, fmax) in [
+        for band in [
             (0.0, f(3 * n / 4) * 1.0001),
             (f(8) * 0.9999, f(n - 9) * 1.0001),
         ] {
-            let want: Vec<_> = dense
-                .modes
-                .iter()
-                .filter(|m| m.frequency_hz >= fmin && m.frequency_hz <= fmax)
-                .collect();
             // More than the 160 above which a band is sliced.
-            assert!(want.len() > 160, "{}", want.len());
-            let sp = sparse(
-                &model,
-                Selection::Band {
-                    fmin_hz: fmin,
-                    fmax_hz: fmax,
-                },
-            );
-            assert_eq!(sp.modes.len(), want.len(), "{fmin}..{fmax} Hz");
-            for (w, s) in want.iter().zip(&sp.modes) {
-                assert_eq!(w.index, s.index);
-                assert!((w.frequency_hz / s.frequency_hz - 1.0).abs() < 1e-9);
-            }
+            assert_band_as_dense(&model, &dense, band, 160);
         }
     }
 }
@@ -231,46 +214,59 @@ fn a_wide_band_of_a_floating_model_is_solved_in_slices_and_misses_no_mode() {
     let dense = solve(&model).unwrap();
     let n = dense.modes.len();
     let f = |i: usize| dense.modes[i].frequency_hz;
-    let fmax_all = f(n - 1);
-    for (fmin, fmax) in [
+    for band in [
         (0.0, f(n - 9) * 1.0001),
         (f(10) * 0.9999, f(n - 9) * 1.0001),
     ] {
-        let want: Vec<_> = dense
-            .modes
-            .iter()
-            .filter(|m| {
-                (m.rigid_body && fmin == 0.0) || (m.frequency_hz >= fmin && m.frequency_hz <= fmax)
-            })
-            .collect();
         // More than the 500 above which a floating model's band is sliced.
-        assert!(want.len() > 500, "{}", want.len());
-        let sp = sparse(
-            &model,
-            Selection::Band {
-                fmin_hz: fmin,
-                fmax_hz: fmax,
-            },
+        assert_band_as_dense(&model, &dense, band, 500);
+    }
+}
+
+/// The sparse band `fmin..fmax` (Hz) holds the dense solve's modes in it
+/// (and its rigid-body modes when it starts at 0 Hz), more than
+/// `more_than` of them, with the same indices, rigid flags and
+/// frequencies.
+fn assert_band_as_dense(
+    model: &Model,
+    dense: &ModeSet,
+    (fmin, fmax): (f64, f64),
+    more_than: usize,
+) {
+    let fmax_all = dense.modes.last().unwrap().frequency_hz;
+    let want: Vec<_> = dense
+        .modes
+        .iter()
+        .filter(|m| {
+            (m.rigid_body && fmin == 0.0) || (m.frequency_hz >= fmin && m.frequency_hz <= fmax)
+        })
+        .collect();
+    assert!(want.len() > more_than, "{}", want.len());
+    let sp = sparse(
+        model,
+        Selection::Band {
+            fmin_hz: fmin,
+            fmax_hz: fmax,
+        },
+    );
+    assert_eq!(sp.modes.len(), want.len(), "{fmin}..{fmax} Hz");
+    for (w, s) in want.iter().zip(&sp.modes) {
+        assert_eq!(w.index, s.index);
+        assert_eq!(w.rigid_body, s.rigid_body, "mode {}", w.index);
+        let scale = if w.rigid_body {
+            fmax_all
+        } else {
+            w.frequency_hz
+        };
+        let rel = (w.frequency_hz - s.frequency_hz).abs() / scale;
+        // The dense solve leaves rigid modes at rounding, not at 0.
+        assert!(
+            rel < 1e-9 || (w.rigid_body && rel < 1e-6),
+            "mode {}: {} against {} ({rel:e})",
+            w.index,
+            w.frequency_hz,
+            s.frequency_hz
         );
-        assert_eq!(sp.modes.len(), want.len(), "{fmin}..{fmax} Hz");
-        for (w, s) in want.iter().zip(&sp.modes) {
-            assert_eq!(w.index, s.index);
-            assert_eq!(w.rigid_body, s.rigid_body, "mode {}", w.index);
-            let scale = if w.rigid_body {
-                fmax_all
-            } else {
-                w.frequency_hz
-            };
-            let rel = (w.frequency_hz - s.frequency_hz).abs() / scale;
-            // The dense solve leaves rigid modes at rounding, not at 0.
-            assert!(
-                rel < 1e-9 || (w.rigid_body && rel < 1e-6),
-                "mode {}: {} against {} ({rel:e})",
-                w.index,
-                w.frequency_hz,
-                s.frequency_hz
-            );
-        }
     }
 }
 

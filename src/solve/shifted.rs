@@ -76,12 +76,89 @@ impl Pencil {
         }
     }
 
-    /// The pencil of an assembled system, ordered body by body.
+    /// The pencil of an assembled system, ordered body by body, on a
+    /// pattern of whole body blocks.
     pub fn of_system(sys: &SparseSystem) -> Pencil {
-        let mut pencil = Pencil::new(&sys.stiffness, &sys.mass);
         let group_of: Vec<usize> = sys.reduced_to_full.iter().map(|&i| i / 6).collect();
+        let mut pencil =
+            Pencil::new(&sys.stiffness, &sys.mass).widened_to_groups(&group_of, sys.full_dof / 6);
         pencil.groups = Some((group_of, sys.full_dof / 6));
         pencil
+    }
+
+    /// The same pencil on a pattern of whole group blocks: a coordinate
+    /// coupled to any coordinate of a body is coupled to all of them,
+    /// with explicit zeros. A diagonal spring at an offset point leaves
+    /// zeros inside its body blocks; then the columns of a body differ in
+    /// pattern, the factor's supernodes break into one to three columns
+    /// and their overhead dominates (a free 100 × 100 plate of tiles: 40 000
+    /// supernodes, an `LLᵀ` in 0.9 s, a block solve of 12 columns in
+    /// 85 ms; on whole blocks 5 900 supernodes, 0.25 s and 25 ms, though
+    /// the factor holds 8.7 million values instead of 3.6). Whole blocks
+    /// keep a body's columns in one supernode.
+    fn widened_to_groups(self, group_of: &[usize], groups: usize) -> Pencil {
+        let mut members: Vec<Vec<usize>> = vec![Vec::new(); groups];
+        for (i, &g) in group_of.iter().enumerate() {
+            members[g].push(i);
+        }
+        let mut col_ptr = Vec::with_capacity(self.n + 1);
+        let mut row_idx = Vec::new();
+        let (mut kv, mut mv) = (Vec::new(), Vec::new());
+        let mut seen = vec![0usize; groups];
+        let mut stamp = 0;
+        let mut rows: Vec<usize> = Vec::new();
+        let mut rows_of = usize::MAX;
+        col_ptr.push(0);
+        for j in 0..self.n {
+            let g = group_of[j];
+            if g != rows_of {
+                // Every column of a body gets the union of their body rows
+                // (a body's coordinates are consecutive: once per body).
+                rows_of = g;
+                stamp += 1;
+                let mut coupled: Vec<usize> = Vec::new();
+                for &c in &members[g] {
+                    for &r in &self.row_idx[self.col_ptr[c]..self.col_ptr[c + 1]] {
+                        let h = group_of[r];
+                        if seen[h] != stamp {
+                            seen[h] = stamp;
+                            coupled.push(h);
+                        }
+                    }
+                }
+                rows.clear();
+                rows.extend(coupled.iter().flat_map(|&h| members[h].iter().copied()));
+                rows.sort_unstable();
+            }
+            let range = self.col_ptr[j]..self.col_ptr[j + 1];
+            let (old_rows, old_k, old_m) = (
+                &self.row_idx[range.clone()],
+                &self.k[range.clone()],
+                &self.m[range],
+            );
+            let mut p = 0;
+            for &r in &rows {
+                row_idx.push(r);
+                if old_rows.get(p) == Some(&r) {
+                    kv.push(old_k[p]);
+                    mv.push(old_m[p]);
+                    p += 1;
+                } else {
+                    kv.push(0.0);
+                    mv.push(0.0);
+                }
+            }
+            debug_assert_eq!(p, old_rows.len(), "every entry kept");
+            col_ptr.push(row_idx.len());
+        }
+        Pencil {
+            n: self.n,
+            col_ptr,
+            row_idx,
+            k: kv,
+            m: mv,
+            groups: None,
+        }
     }
 
     /// Order of the matrices.
@@ -146,10 +223,10 @@ impl Pencil {
         symbolic: &Arc<SymbolicCholesky<usize>>,
         sigma: f64,
     ) -> Result<ShiftedFactor, SolveError> {
+        let par = factor_parallelism(symbolic);
         let pattern = self.symbolic_pattern();
         let values = self.shifted(sigma);
         let a = SparseColMatRef::new(pattern.as_ref(), &values);
-        let par = factor_parallelism(symbolic);
         let mut l = vec![0.0; symbolic.len_val()];
         let mut buf = MemBuffer::try_new(
             symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
@@ -329,12 +406,89 @@ impl ShiftedFactor {
     }
 }
 
-/// Threads for a factor big enough to pay for them (a small factor's
-/// supernodes are too small to share out on two cores).
+/// Threads for a factorisation whose dense work pays for them. Measured
+/// on two cores, faer's parallel supernodal factorisation loses below
+/// about 10¹⁰ of [`dense_work`]: a 10 000-tile lattice (3.6·10⁹) takes
+/// 0.22 s in parallel against 0.12 s on one thread, a 50 × 50 lattice
+/// (3.2·10⁸) 33 against 16 ms, a 14³ cube of bodies (8.7·10⁹) the same
+/// either way, an 18³ cube (4.7·10¹⁰) 0.57 against 0.69 s and a 22³ cube
+/// (2.2·10¹¹) 1.87 against 2.63 s.
 fn factor_parallelism(symbolic: &SymbolicCholesky<usize>) -> faer::Par {
-    if symbolic.len_val() >= 1 << 20 {
+    if dense_work(symbolic) >= 1e10 {
         faer::get_global_parallelism()
     } else {
         faer::Par::Seq
+    }
+}
+
+/// `Σ columns × rows²` over the supernodes: the scale of a numeric
+/// factorisation's floating-point work (0 for a simplicial one).
+fn dense_work(symbolic: &SymbolicCholesky<usize>) -> f64 {
+    let SymbolicCholeskyRaw::Supernodal(sn) = symbolic.raw() else {
+        return 0.0;
+    };
+    (0..sn.n_supernodes())
+        .map(|s| {
+            let cols = (sn.supernode_end()[s] - sn.supernode_begin()[s]) as f64;
+            let rows = cols + sn.supernode(s).pattern().len() as f64;
+            cols * rows * rows
+        })
+        .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::synthetic::lattice;
+    use crate::model::Floor;
+    use crate::solve::sparse_assembly::assemble_sparse;
+
+    #[test]
+    fn the_pattern_holds_whole_body_blocks_and_no_body_spans_two_supernodes() {
+        // Set free, the lattice's links are diagonal springs at offset
+        // points: its assembled body blocks have zeros inside.
+        let model = lattice(6, 5, true).with_floor(Floor::Free);
+        let sys = assemble_sparse(&model).unwrap();
+        let k = sys.stiffness.as_ref();
+        let assembled = k.col_ptr()[k.ncols()];
+        let pencil = Pencil::of_system(&sys);
+        assert!(
+            pencil.row_idx.len() > assembled,
+            "the premise: zeros inside blocks"
+        );
+        let mut nonzero = 0;
+        for j in 0..pencil.n {
+            let rows = &pencil.row_idx[pencil.col_ptr[j]..pencil.col_ptr[j + 1]];
+            // Whole bodies: six consecutive coordinates per body met.
+            assert_eq!(rows.len() % 6, 0);
+            for body in rows.chunks(6) {
+                assert_eq!(body[0] % 6, 0);
+                assert!(body.iter().enumerate().all(|(i, &r)| r == body[0] + i));
+            }
+            // Every assembled entry kept with its value, zeros added only.
+            let (kr, kx) = column(k, j);
+            for (r, v) in kr.iter().zip(kx) {
+                let p = pencil.col_ptr[j] + rows.binary_search(r).unwrap();
+                assert_eq!(pencil.k[p], *v);
+            }
+            nonzero += pencil.k[pencil.col_ptr[j]..pencil.col_ptr[j + 1]]
+                .iter()
+                .filter(|v| **v != 0.0)
+                .count();
+        }
+        let k_nonzero = kx_nonzero(k);
+        assert_eq!(nonzero, k_nonzero);
+        let symbolic = pencil.analyse().unwrap();
+        let SymbolicCholeskyRaw::Supernodal(sn) = symbolic.raw() else {
+            panic!("supernodal");
+        };
+        assert!(sn.n_supernodes() <= model.bodies.len());
+        for s in 0..sn.n_supernodes() {
+            assert_eq!(sn.supernode_begin()[s] % 6, 0, "supernode {s}");
+        }
+    }
+
+    fn kx_nonzero(k: SparseColMatRef<'_, usize, f64>) -> usize {
+        k.val().iter().filter(|v| **v != 0.0).count()
     }
 }

@@ -7,7 +7,9 @@
 //! them: a cold solve of a grounded model tries one below the Rayleigh–Ritz
 //! value of the whole model's rigid motions (`guessed_shift`), else probes
 //! one Krylov space from far below and places the shift from its Ritz
-//! values (`near_shift`); a warm re-solve keeps the last shift.
+//! values (`near_shift`); a warm re-solve keeps the last shift. A
+//! floating model's shift stays below its rigid modes at 0, but near them
+//! (`floating_far_factor`).
 //!
 //! Rigid-body modes. A model with no acting ground connection floats: its
 //! six rigid motions (translations, and rotations about the centre of
@@ -283,10 +285,13 @@ fn sparse_selected(
         // A cold solve of a grounded model first tries a shift just below the
         // Rayleigh–Ritz value of the whole model's rigid motions on its mounts.
         let cold = rigid.is_empty() && warm_start.is_empty() && reused.is_none();
-        let guessed = if cold && wanted > 0 {
-            guessed_shift(model, sys, &pencil, &symbolic)
-        } else {
-            None
+        let (guessed, above) = match cold && wanted > 0 {
+            true => match guessed_shift(model, sys, &pencil, &symbolic) {
+                Guess::Near(near) => (Some(near), None),
+                Guess::Above(at, below) => (None, Some((at, below))),
+                Guess::Nothing => (None, None),
+            },
+            false => (None, None),
         };
         // Modes found apart below the shift (a split shift's local modes),
         // then kept out of the Krylov space like the rigid ones.
@@ -295,7 +300,11 @@ fn sparse_selected(
             (Some((f, s)), _) => (f, warm_start, Some(s)),
             (None, Some((f, start, s))) => (f, start, Some(s)),
             (None, None) => {
-                let far_factor = pencil.factor_llt(&symbolic, sigma)?;
+                let far_factor = if rigid.is_empty() {
+                    pencil.factor_llt(&symbolic, sigma)?
+                } else {
+                    floating_far_factor(&pencil, &symbolic, lambda_scale, sigma)?
+                };
                 // Seen from far below, the lowest modes of a large assembly of
                 // alike parts crowd together (θ = 1/(λ − σ) nearly equal) and
                 // Lanczos needs many restarts to tell them apart; from just
@@ -303,20 +312,22 @@ fn sparse_selected(
                 // far shift: its rigid modes at 0 must stay above it.
                 // A warm start (the last modes) converges fast from the far
                 // shift as well: the probe is for a cold solve.
-                let near = if rigid.is_empty() && warm_start.is_empty() {
-                    let far = LanczosProblem {
-                        k: &sys.stiffness,
-                        m: &sys.mass,
-                        factor: &far_factor,
-                        k_norm,
-                        m_norm,
-                    };
-                    match split_shift(model, sys, &pencil, &symbolic, &far, wanted) {
+                let far = LanczosProblem {
+                    k: &sys.stiffness,
+                    m: &sys.mass,
+                    factor: &far_factor,
+                    k_norm,
+                    m_norm,
+                };
+                let near = if !warm_start.is_empty() {
+                    None
+                } else if rigid.is_empty() {
+                    match above.and_then(|(at, below)| split_shift(at, below, &far, wanted)) {
                         Some((near, local)) => {
                             below_shift = local;
                             Some(near)
                         }
-                        None => near_shift(&pencil, &symbolic, &far, wanted, &warm_start)?,
+                        None => near_shift(&pencil, &symbolic, &far, wanted, &[])?,
                     }
                 } else {
                     None
@@ -348,6 +359,19 @@ fn sparse_selected(
         let short = |pairs: &[EigenPair], checked: Option<f64>| {
             pairs.len() < wanted || (wanted > 0 && checked.is_none())
         };
+        if short(&pairs, checked_below) && !rigid.is_empty() && factor.sigma != sigma {
+            // The near-zero shift of a floating model against mechanisms
+            // (motions of zero energy besides the rigid ones, not deflated):
+            // their θ = 1/(λ − σ) stand orders above the elastic modes', and
+            // rounding swamps those (the optical table set free: nine
+            // mechanisms, two elastic modes lost). The far shift, as before.
+            let far_factor = pencil.factor_llt(&symbolic, sigma)?;
+            let problem = LanczosProblem {
+                factor: &far_factor,
+                ..problem
+            };
+            (pairs, checked_below) = check.find(&problem, &known, &known_vecs, wanted, &[])?;
+        }
         if short(&pairs, checked_below) && rigid.is_empty() {
             // A tight cluster (many identical, weakly coupled sub-assemblies)
             // is too flat seen from a shift far below it: move the shift to
@@ -601,9 +625,9 @@ fn near_shift(
         return Ok(None);
     }
     let (l1, lw) = (first.value, last.value);
-    // Well separated from zero (the spread is most of the lowest value):
-    // the far shift sees the modes apart already.
-    if lw - l1 > 2.0 * l1 {
+    // Well separated seen from the far shift (the spread is most of the
+    // lowest value's distance to it): it sees the modes apart already.
+    if lw - l1 > 2.0 * (l1 - far.factor.sigma) {
         return Ok(None);
     }
     let spread = (lw - l1).max(1e-3 * l1);
@@ -625,6 +649,28 @@ fn near_shift(
         below *= 4.0;
     }
     Ok(None)
+}
+
+/// The far shift of a free-floating model: `−10⁻¹⁰ max Kᵢᵢ/Mᵢᵢ`, much
+/// nearer zero than a grounded model's `−10⁻⁶` (else `sigma`, that one,
+/// if its `LLᵀ` fails). The rigid modes at 0 keep every shift with an
+/// `LLᵀ` below zero, and they are deflated exactly; a soft free structure's
+/// elastic modes can lie far below `10⁻⁶ max Kᵢᵢ/Mᵢᵢ` (a free 100 × 100
+/// plate of tiles: from 0.01 Hz, while that shift is at −(0.36 Hz)²), and
+/// seen from there their `θ = 1/(λ − σ)` crowd as a grounded lattice's do
+/// from far below: 40 block solves instead of 8. At `10⁻¹⁰` the factor's
+/// smallest pivots (the rigid motions') still stand four orders above its
+/// rounding.
+fn floating_far_factor(
+    pencil: &Pencil,
+    symbolic: &Arc<SymbolicCholesky<usize>>,
+    lambda_scale: f64,
+    sigma: f64,
+) -> Result<ShiftedFactor, SolveError> {
+    let near_zero = -1e-10 * lambda_scale.max(f64::MIN_POSITIVE);
+    pencil
+        .factor_llt(symbolic, near_zero)
+        .or_else(|_| pencil.factor_llt(symbolic, sigma))
 }
 
 /// Above how many modes a band is sliced, for a model with these exact
@@ -686,30 +732,70 @@ type BandEdge = ((ShiftedFactor, usize), Vec<Vec<f64>>);
 /// (0.11 s against 0.28 s at 10 000 tiles).
 const GUESS_FRACTIONS: [f64; 2] = [0.9, 0.75];
 
+/// What the guessed shifts found.
+enum Guess {
+    /// A shift with no eigenvalue below it: its factor, the rigid motions
+    /// to start from, and the shift.
+    Near(NearShift),
+    /// No guess lies below the lowest mode: the `LDLᵀ` at the first one,
+    /// with the rigid motions and the shift, and how many eigenvalues lie
+    /// below it (the operator of a split shift).
+    Above(NearShift, usize),
+    /// No rigid motion to guess from, or no factor at the guesses.
+    Nothing,
+}
+
 /// A near shift found without a Krylov probe, with its factor and the
-/// vectors to start from, or `None` when the guess fails.
+/// vectors to start from.
 ///
 /// The lowest mode of an assembly on its mounts (an optical table on its
 /// isolators, a bench of tiles on their legs) is close to a rigid motion
 /// of the whole on them. The lowest Rayleigh–Ritz value `u` of the pencil
 /// on the span of the six rigid motions is at least the lowest eigenvalue
-/// `λ₁`; the first of `0.9 u` and `0.75 u` at which `K − σ M` has an
-/// `LLᵀ` lies in `[0.75 λ₁, λ₁)`, about as near as the probe would place
-/// it, and the rigid motions are the start. A structure whose lowest mode
-/// is local (a light part on a soft flexure) has `λ₁` far below `u`: both
-/// factorisations fail, and the caller probes from the far shift instead.
+/// `λ₁`; the first of `0.9 u` and `0.75 u` at which `K − σ M` is positive
+/// definite lies in `[0.75 λ₁, λ₁)`, about as near as the probe would
+/// place it, and the rigid motions are the start. The first guess is an
+/// `LDLᵀ`: with no negative pivot it is the operator, with some it counts
+/// the modes below for a split shift, so it is never factored twice. A
+/// structure whose lowest mode is local (a light part on a soft flexure)
+/// has `λ₁` far below `u`: both guesses fail, and the caller probes from
+/// the far shift or splits.
 fn guessed_shift(
     model: &Model,
     sys: &SparseSystem,
     pencil: &Pencil,
     symbolic: &Arc<SymbolicCholesky<usize>>,
-) -> Option<NearShift> {
-    let (basis, u) = rigid_guess(model, sys)?;
-    let (factor, sigma) = GUESS_FRACTIONS.iter().find_map(|fraction| {
+) -> Guess {
+    let Some((basis, u)) = rigid_guess(model, sys) else {
+        return Guess::Nothing;
+    };
+    let first = GUESS_FRACTIONS[0] * u;
+    let above = match pencil.factor_ldlt(symbolic, first) {
+        Some((factor, 0)) => return Guess::Near((factor, basis, first)),
+        Some((factor, below)) => Some((factor, below)),
+        None => None,
+    };
+    for fraction in &GUESS_FRACTIONS[1..] {
         let sigma = fraction * u;
-        pencil.factor_llt(symbolic, sigma).ok().map(|f| (f, sigma))
-    })?;
-    Some((factor, basis, sigma))
+        if let Ok(factor) = pencil.factor_llt(symbolic, sigma) {
+            return Guess::Near((factor, basis, sigma));
+        }
+    }
+    match above {
+        Some((factor, below)) => Guess::Above((factor, basis, first), below),
+        None => Guess::Nothing,
+    }
+}
+
+impl Guess {
+    /// The near shift, if a guess lies below the lowest mode.
+    #[cfg(test)]
+    fn near(self) -> Option<NearShift> {
+        match self {
+            Guess::Near(near) => Some(near),
+            _ => None,
+        }
+    }
 }
 
 /// The rigid motions of the whole model on the reduced coordinates
@@ -741,26 +827,22 @@ fn rigid_guess(model: &Model, sys: &SparseSystem) -> Option<(Vec<Vec<f64>>, f64)
 /// The most modes a split shift leaves below it, found apart first.
 const SPLIT_MAX_BELOW: usize = 8;
 
-/// When no guessed shift has an `LLᵀ`, a few modes lie far below the
-/// assembly's (a light part on a soft mount: a sensor, a cable clamp). An
-/// `LDLᵀ` at the first guess counts them (its negative pivots); if there
-/// are at most [`SPLIT_MAX_BELOW`], and fewer than wanted, they are found
-/// first from the far shift `far` (alone at the bottom of the spectrum,
-/// they converge in a few blocks), and the indefinite factor is the
-/// operator for the rest, with them deflated: from just under the
+/// When no guessed shift lies below the lowest mode, a few modes lie far
+/// below the assembly's (a light part on a soft mount: a sensor, a cable
+/// clamp). The `LDLᵀ` at the first guess (`at`) has counted them: `below`.
+/// If there are at most [`SPLIT_MAX_BELOW`], and fewer than wanted, they
+/// are found first from the far shift `far` (alone at the bottom of the
+/// spectrum, they converge in a few blocks), and the indefinite factor is
+/// the operator for the rest, with them deflated: from just under the
 /// assembly's crowded modes instead of from far below them. Returns the
 /// factor, the start vectors and the shift, and the modes below it.
 fn split_shift(
-    model: &Model,
-    sys: &SparseSystem,
-    pencil: &Pencil,
-    symbolic: &Arc<SymbolicCholesky<usize>>,
+    at: NearShift,
+    below: usize,
     far: &LanczosProblem<'_>,
     wanted: usize,
 ) -> Option<(NearShift, Vec<EigenPair>)> {
-    let (basis, u) = rigid_guess(model, sys)?;
-    let sigma = GUESS_FRACTIONS[0] * u;
-    let (factor, below) = pencil.factor_ldlt(symbolic, sigma)?;
+    let sigma = at.2;
     if below == 0 || below > SPLIT_MAX_BELOW || below >= wanted {
         return None;
     }
@@ -768,7 +850,7 @@ fn split_shift(
     if local.len() != below || local.iter().any(|p| p.value >= sigma) {
         return None;
     }
-    Some(((factor, basis, sigma), local))
+    Some((at, local))
 }
 
 /// A shift just below the lowest eigenvalue, rad²/s² (within 1e-7
@@ -927,7 +1009,9 @@ mod tests {
         let sys = assemble_sparse(model).unwrap();
         let pencil = Pencil::of_system(&sys);
         let symbolic = pencil.analyse().unwrap();
-        let guess = guessed_shift(model, &sys, &pencil, &symbolic).map(|(_, _, s)| s);
+        let guess = guessed_shift(model, &sys, &pencil, &symbolic)
+            .near()
+            .map(|(_, _, s)| s);
         (guess, solve(model).unwrap().modes[0].eigenvalue)
     }
 
@@ -984,7 +1068,9 @@ mod tests {
         let pencil = Pencil::of_system(&sys);
         assert!(pencil.dim() >= EARLY_COUNT_MIN_DOF);
         let symbolic = pencil.analyse().unwrap();
-        let (factor, start, _) = guessed_shift(&model, &sys, &pencil, &symbolic).unwrap();
+        let (factor, start, _) = guessed_shift(&model, &sys, &pencil, &symbolic)
+            .near()
+            .unwrap();
         let problem = LanczosProblem {
             k: &sys.stiffness,
             m: &sys.mass,
@@ -1034,7 +1120,9 @@ mod tests {
         let sys = assemble_sparse(&model).unwrap();
         let pencil = Pencil::of_system(&sys);
         let symbolic = pencil.analyse().unwrap();
-        assert!(guessed_shift(&model, &sys, &pencil, &symbolic).is_none());
+        let Guess::Above(at, below) = guessed_shift(&model, &sys, &pencil, &symbolic) else {
+            panic!("the guesses lie above the sensor's modes");
+        };
         let scale = diagonal_ratio_max(&sys);
         let far_factor = pencil.factor_llt(&symbolic, -1e-6 * scale).unwrap();
         let far = LanczosProblem {
@@ -1045,7 +1133,7 @@ mod tests {
             m_norm: norm_one(&sys.mass),
         };
         let ((_, _, sigma), local) =
-            split_shift(&model, &sys, &pencil, &symbolic, &far, 20).expect("a split shift");
+            split_shift(at.clone(), below, &far, 20).expect("a split shift");
         // Every mode under the shift, and only those: the six local ones
         // (and on so small a lattice its lowest mode, under 0.9 u too).
         let dense = solve(&model).unwrap();
@@ -1059,6 +1147,6 @@ mod tests {
             assert!((p.value / d.eigenvalue - 1.0).abs() < 1e-10);
         }
         // Asked for no more than the modes under it, the split is not taken.
-        assert!(split_shift(&model, &sys, &pencil, &symbolic, &far, under).is_none());
+        assert!(split_shift(at, below, &far, under).is_none());
     }
 }

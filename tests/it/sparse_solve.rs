@@ -320,3 +320,28 @@ fn a_local_mode_far_below_the_assembly_is_found_with_the_rest() {
     assert!(dense.modes[0].frequency_hz < 0.2 * dense.modes[6].frequency_hz);
     assert_same_lowest(&model, 20);
 }
+
+/// A soft free plate: its elastic modes lie below 10⁻⁷ of its highest
+/// eigenvalue, nearer zero than a grounded model's far shift
+/// (`−10⁻⁶ max Kᵢᵢ/Mᵢᵢ`) lies below it; a floating model's far shift is
+/// taken near zero instead, and the lowest modes (six rigid, then the
+/// elastic ones) agree with the dense solve.
+#[test]
+fn a_soft_free_plate_gets_its_lowest_elastic_modes_as_the_dense_solve_does() {
+    let mut model = lattice(12, 10, true).with_floor(Floor::Free);
+    for c in model.connections.iter_mut() {
+        if let StiffnessForm::Diagonal { k, .. } = &mut c.stiffness {
+            if k.len() == 6 {
+                k[3..].iter_mut().for_each(|x| *x *= 1e-2);
+            }
+        }
+    }
+    let dense = solve(&model).unwrap();
+    let highest = dense.modes.last().unwrap().eigenvalue;
+    assert!(
+        dense.modes[6].eigenvalue < 1e-7 * highest,
+        "the premise: {} against {highest}",
+        dense.modes[6].eigenvalue
+    );
+    assert_same_lowest(&model, 18);
+}

@@ -42,9 +42,12 @@ impl Pencil {
     pub fn new(k: &SparseColMat<usize, f64>, m: &SparseColMat<usize, f64>) -> Pencil {
         let n = k.ncols();
         let (k, m) = (k.as_ref(), m.as_ref());
+        // At most the two patterns' sum: allocated once (the pages of an
+        // unused rest are never touched).
+        let most = k.col_ptr()[n] + m.col_ptr()[n];
         let mut col_ptr = Vec::with_capacity(n + 1);
-        let mut row_idx = Vec::new();
-        let (mut kv, mut mv) = (Vec::new(), Vec::new());
+        let mut row_idx = Vec::with_capacity(most);
+        let (mut kv, mut mv) = (Vec::with_capacity(most), Vec::with_capacity(most));
         col_ptr.push(0);
         for j in 0..n {
             let (kr, kx) = column(k, j);
@@ -101,35 +104,38 @@ impl Pencil {
         for (i, &g) in group_of.iter().enumerate() {
             members[g].push(i);
         }
-        let mut col_ptr = Vec::with_capacity(self.n + 1);
-        let mut row_idx = Vec::new();
-        let (mut kv, mut mv) = (Vec::new(), Vec::new());
-        let mut seen = vec![0usize; groups];
-        let mut stamp = 0;
-        let mut rows: Vec<usize> = Vec::new();
-        let mut rows_of = usize::MAX;
-        col_ptr.push(0);
-        for j in 0..self.n {
-            let g = group_of[j];
-            if g != rows_of {
-                // Every column of a body gets the union of their body rows
-                // (a body's coordinates are consecutive: once per body).
-                rows_of = g;
-                stamp += 1;
+        // Every column of a body gets the union of its columns' bodies'
+        // rows; counted first, so that the arrays are allocated once.
+        let mut seen = vec![usize::MAX; groups];
+        let body_rows: Vec<Vec<usize>> = (0..groups)
+            .map(|g| {
                 let mut coupled: Vec<usize> = Vec::new();
                 for &c in &members[g] {
                     for &r in &self.row_idx[self.col_ptr[c]..self.col_ptr[c + 1]] {
                         let h = group_of[r];
-                        if seen[h] != stamp {
-                            seen[h] = stamp;
+                        if seen[h] != g {
+                            seen[h] = g;
                             coupled.push(h);
                         }
                     }
                 }
-                rows.clear();
-                rows.extend(coupled.iter().flat_map(|&h| members[h].iter().copied()));
+                let mut rows: Vec<usize> = coupled
+                    .iter()
+                    .flat_map(|&h| members[h].iter().copied())
+                    .collect();
                 rows.sort_unstable();
-            }
+                rows
+            })
+            .collect();
+        let len: usize = (0..groups)
+            .map(|g| members[g].len() * body_rows[g].len())
+            .sum();
+        let mut col_ptr = Vec::with_capacity(self.n + 1);
+        let mut row_idx = Vec::with_capacity(len);
+        let (mut kv, mut mv) = (Vec::with_capacity(len), Vec::with_capacity(len));
+        col_ptr.push(0);
+        for j in 0..self.n {
+            let rows = &body_rows[group_of[j]];
             let range = self.col_ptr[j]..self.col_ptr[j + 1];
             let (old_rows, old_k, old_m) = (
                 &self.row_idx[range.clone()],
@@ -137,7 +143,7 @@ impl Pencil {
                 &self.m[range],
             );
             let mut p = 0;
-            for &r in &rows {
+            for &r in rows {
                 row_idx.push(r);
                 if old_rows.get(p) == Some(&r) {
                     kv.push(old_k[p]);

@@ -40,7 +40,10 @@ impl BodyBlocks {
     /// The matrix on the reduced coordinates `Tᵀ A T`, where row `i` of
     /// `T` is `expansion[i]` (pairs of reduced index and coefficient).
     pub fn reduce(&self, n: usize, expansion: &[Vec<(usize, f64)>]) -> SparseColMat<usize, f64> {
-        let mut lower = LowerEntries::default();
+        // A body-pair block holds at most 36 entries, each spread over its
+        // coordinates' expansions (one term each where nothing is tied):
+        // reserved once, not grown by copies.
+        let mut lower = LowerEntries::with_capacity(36 * self.blocks.len());
         for &((a, b), block) in &self.blocks {
             // (A + Aᵀ)/2 on the diagonal blocks guards the rounding of the
             // block products; an off-diagonal block stands for itself and
@@ -84,6 +87,14 @@ struct LowerEntries {
 }
 
 impl LowerEntries {
+    fn with_capacity(entries: usize) -> LowerEntries {
+        LowerEntries {
+            rows: Vec::with_capacity(entries),
+            cols: Vec::with_capacity(entries),
+            vals: Vec::with_capacity(entries),
+        }
+    }
+
     fn push(&mut self, row: usize, col: usize, val: f64) {
         // Coordinates of a model beyond 4·10⁹ would not fit in memory anyway.
         self.rows.push(row as u32);
@@ -113,8 +124,9 @@ impl LowerEntries {
         // Sum each column's duplicates (a marker per row), rows sorted.
         let mut marker = vec![usize::MAX; n];
         let mut lower_ptr = vec![0usize; n + 1];
-        let mut lower_rows: Vec<usize> = Vec::new();
-        let mut lower_vals: Vec<f64> = Vec::new();
+        let mut lower_rows: Vec<usize> = Vec::with_capacity(bucket.len());
+        let mut lower_vals: Vec<f64> = Vec::with_capacity(bucket.len());
+        let mut col: Vec<(usize, f64)> = Vec::new();
         for j in 0..n {
             let begin = lower_rows.len();
             for &(r, v) in &bucket[start[j]..start[j + 1]] {
@@ -127,13 +139,15 @@ impl LowerEntries {
                     lower_vals.push(v);
                 }
             }
-            let mut col: Vec<(usize, f64)> = lower_rows[begin..]
-                .iter()
-                .copied()
-                .zip(lower_vals[begin..].iter().copied())
-                .collect();
+            col.clear();
+            col.extend(
+                lower_rows[begin..]
+                    .iter()
+                    .copied()
+                    .zip(lower_vals[begin..].iter().copied()),
+            );
             col.sort_unstable_by_key(|e| e.0);
-            for (k, (r, v)) in col.into_iter().enumerate() {
+            for (k, &(r, v)) in col.iter().enumerate() {
                 lower_rows[begin + k] = r;
                 lower_vals[begin + k] = v;
             }

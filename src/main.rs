@@ -13,3 +13,59 @@ fn main() -> ExitCode {
         }
     }
 }
+
+/// The system allocator, asking the kernel to back each large block
+/// (several MiB: factors, Krylov spaces, mode shapes of a large model)
+/// with 2 MiB pages where it allows them on request (Linux transparent
+/// huge pages in `madvise` mode): one page fault per 2 MiB instead of per
+/// 4 KiB.
+struct LargePages;
+
+/// Blocks from this size on are hinted, bytes.
+const LARGE_BLOCK: usize = 4 << 20;
+
+#[allow(unsafe_code)]
+mod large_pages {
+    use super::{LargePages, LARGE_BLOCK};
+    use std::alloc::{GlobalAlloc, Layout, System};
+
+    const HUGE_PAGE: usize = 2 << 20;
+
+    fn hint(p: *mut u8, size: usize) {
+        if size < LARGE_BLOCK || p.is_null() {
+            return;
+        }
+        let start = (p as usize).next_multiple_of(HUGE_PAGE);
+        let end = (p as usize + size) / HUGE_PAGE * HUGE_PAGE;
+        if end > start {
+            // SAFETY: the range lies inside the block just allocated; the
+            // advice changes how it is backed, not its contents.
+            unsafe { libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE) };
+        }
+    }
+
+    // SAFETY: every call is passed to the system allocator unchanged.
+    unsafe impl GlobalAlloc for LargePages {
+        unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+            let p = unsafe { System.alloc(l) };
+            hint(p, l.size());
+            p
+        }
+        unsafe fn alloc_zeroed(&self, l: Layout) -> *mut u8 {
+            let p = unsafe { System.alloc_zeroed(l) };
+            hint(p, l.size());
+            p
+        }
+        unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+            unsafe { System.dealloc(p, l) };
+        }
+        unsafe fn realloc(&self, p: *mut u8, l: Layout, new: usize) -> *mut u8 {
+            let q = unsafe { System.realloc(p, l, new) };
+            hint(q, new);
+            q
+        }
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: LargePages = LargePages;

@@ -18,16 +18,21 @@ fn main() -> ExitCode {
 /// (several MiB: factors, Krylov spaces, mode shapes of a large model)
 /// with 2 MiB pages where it allows them on request (Linux transparent
 /// huge pages in `madvise` mode): one page fault per 2 MiB instead of per
-/// 4 KiB.
-struct LargePages;
+/// 4 KiB. Elsewhere the system allocator as it is.
+#[cfg(target_os = "linux")]
+#[global_allocator]
+static ALLOCATOR: large_pages::LargePages = large_pages::LargePages;
 
-/// Blocks from this size on are hinted, bytes.
-const LARGE_BLOCK: usize = 4 << 20;
-
+#[cfg(target_os = "linux")]
 #[allow(unsafe_code)]
 mod large_pages {
-    use super::{LargePages, LARGE_BLOCK};
     use std::alloc::{GlobalAlloc, Layout, System};
+
+    /// The system allocator with large blocks hinted for huge pages.
+    pub struct LargePages;
+
+    /// Blocks from this size on are hinted, bytes.
+    const LARGE_BLOCK: usize = 4 << 20;
 
     const HUGE_PAGE: usize = 2 << 20;
 
@@ -39,7 +44,8 @@ mod large_pages {
         let end = (p as usize + size) / HUGE_PAGE * HUGE_PAGE;
         if end > start {
             // SAFETY: the range lies inside the block just allocated; the
-            // advice changes how it is backed, not its contents.
+            // advice changes how it is backed, not its contents (a refusal
+            // leaves it as it was, so the result is not needed).
             unsafe { libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE) };
         }
     }
@@ -66,6 +72,3 @@ mod large_pages {
         }
     }
 }
-
-#[global_allocator]
-static ALLOCATOR: LargePages = LargePages;

@@ -269,131 +269,21 @@ fn sparse_selected(
             (pairs, lambda_max, None, below)
         }
     } else {
-        let warm_start: Vec<Vec<f64>> = if warm.dof == n {
-            warm.vectors.clone()
-        } else {
-            Vec::new()
-        };
-        // A slider's next value: the last shift, if it is still below the
-        // spectrum (its LLᵀ exists), with the last modes as the start.
-        let reused = match warm.shift {
-            Some(s) if rigid.is_empty() && !warm_start.is_empty() => {
-                pencil.factor_llt(&symbolic, s).ok().map(|f| (f, s))
-            }
-            _ => None,
-        };
-        // A cold solve of a grounded model first tries a shift just below the
-        // Rayleigh–Ritz value of the whole model's rigid motions on its mounts.
-        let cold = rigid.is_empty() && warm_start.is_empty() && reused.is_none();
-        let (guessed, above) = match cold && wanted > 0 {
-            true => match guessed_shift(model, sys, &pencil, &symbolic) {
-                Guess::Near(near) => (Some(near), None),
-                Guess::Above(at, below) => (None, Some((at, below))),
-                Guess::Nothing => (None, None),
-            },
-            false => (None, None),
-        };
-        // Modes found apart below the shift (a split shift's local modes),
-        // then kept out of the Krylov space like the rigid ones.
-        let mut below_shift: Vec<EigenPair> = Vec::new();
-        let (factor, warm_start, shift) = match (reused, guessed) {
-            (Some((f, s)), _) => (f, warm_start, Some(s)),
-            (None, Some((f, start, s))) => (f, start, Some(s)),
-            (None, None) => {
-                let far_factor = if rigid.is_empty() {
-                    pencil.factor_llt(&symbolic, sigma)?
-                } else {
-                    floating_far_factor(&pencil, &symbolic, lambda_scale, sigma)?
-                };
-                // Seen from far below, the lowest modes of a large assembly of
-                // alike parts crowd together (θ = 1/(λ − σ) nearly equal) and
-                // Lanczos needs many restarts to tell them apart; from just
-                // below the lowest they spread out. A floating model keeps the
-                // far shift: its rigid modes at 0 must stay above it.
-                // A warm start (the last modes) converges fast from the far
-                // shift as well: the probe is for a cold solve.
-                let far = LanczosProblem {
-                    k: &sys.stiffness,
-                    m: &sys.mass,
-                    factor: &far_factor,
-                    k_norm,
-                    m_norm,
-                };
-                let near = if !warm_start.is_empty() {
-                    None
-                } else if rigid.is_empty() {
-                    match above.and_then(|(at, below)| split_shift(at, below, &far, wanted)) {
-                        Some((near, local)) => {
-                            below_shift = local;
-                            Some(near)
-                        }
-                        None => near_shift(&pencil, &symbolic, &far, wanted, &[])?,
-                    }
-                } else {
-                    None
-                };
-                match near {
-                    Some((f, start, s)) => (f, start, Some(s)),
-                    None => (far_factor, warm_start, None),
-                }
-            }
-        };
-        let known: Vec<EigenPair> = rigid.iter().chain(&below_shift).cloned().collect();
-        let known_vecs: Vec<Vec<f64>> = known.iter().map(|p| p.vector.clone()).collect();
-        let problem = LanczosProblem {
-            k: &sys.stiffness,
-            m: &sys.mass,
-            factor: &factor,
-            k_norm,
-            m_norm,
-        };
-        let check = SturmCheck {
+        let one = OneSpace {
+            model,
+            sys,
             pencil: &pencil,
             symbolic: &symbolic,
-            lambda_max,
-            band_count: lambda_max.map(|_| wanted),
+            norms: (k_norm, m_norm),
+            rigid: &rigid,
+            rigid_vectors: &rigid_vectors,
+            sigma,
             lambda_scale,
+            lambda_max,
+            wanted,
         };
-        let (mut pairs, mut checked_below) =
-            check.find(&problem, &known, &known_vecs, wanted, &warm_start)?;
-        let short = |pairs: &[EigenPair], checked: Option<f64>| {
-            pairs.len() < wanted || (wanted > 0 && checked.is_none())
-        };
-        if short(&pairs, checked_below) && !rigid.is_empty() && factor.sigma != sigma {
-            // The near-zero shift of a floating model against mechanisms
-            // (motions of zero energy besides the rigid ones, not deflated):
-            // their θ = 1/(λ − σ) stand orders above the elastic modes', and
-            // rounding swamps those (the optical table set free: nine
-            // mechanisms, two elastic modes lost). The far shift, as before.
-            let far_factor = pencil.factor_llt(&symbolic, sigma)?;
-            let problem = LanczosProblem {
-                factor: &far_factor,
-                ..problem
-            };
-            (pairs, checked_below) = check.find(&problem, &known, &known_vecs, wanted, &[])?;
-        }
-        if short(&pairs, checked_below) && rigid.is_empty() {
-            // A tight cluster (many identical, weakly coupled sub-assemblies)
-            // is too flat seen from a shift far below it: move the shift to
-            // just below the lowest eigenvalue, found by Sturm bisection, so
-            // that the cluster's lowest members stand apart.
-            if let Some(near) = just_below_lowest(&pencil, &symbolic, lambda_scale)? {
-                let factor = pencil.factor_llt(&symbolic, near)?;
-                let problem = LanczosProblem {
-                    factor: &factor,
-                    ..problem
-                };
-                (pairs, checked_below) =
-                    check.find(&problem, &rigid, &rigid_vectors, wanted, &[])?;
-            }
-        }
-        if short(&pairs, checked_below) {
-            return Err(SolveError::Unconverged {
-                found: pairs.len(),
-                wanted,
-            });
-        }
-        (pairs, checked_below, shift, 0)
+        let found = one.solve(warm)?;
+        (found.pairs, found.checked_below, found.shift, 0)
     };
     let mut entries = Vec::new();
     for (j, p) in pairs.iter().enumerate() {
@@ -451,6 +341,206 @@ fn sparse_selected(
             ),
         },
     }))
+}
+
+/// A solve in one Krylov space (not sliced): the model, its pencil and
+/// what the shifts and the Sturm check need.
+struct OneSpace<'a> {
+    model: &'a Model,
+    sys: &'a SparseSystem,
+    pencil: &'a Pencil,
+    symbolic: &'a Arc<SymbolicCholesky<usize>>,
+    /// `(‖K‖₁, ‖M‖₁)`.
+    norms: (f64, f64),
+    /// The exact rigid-body modes of a floating model (empty if grounded).
+    rigid: &'a [EigenPair],
+    rigid_vectors: &'a [Vec<f64>],
+    /// The far shift below the spectrum, rad²/s².
+    sigma: f64,
+    /// The pencil's largest diagonal ratio, rad²/s².
+    lambda_scale: f64,
+    /// A band's upper edge, rad²/s².
+    lambda_max: Option<f64>,
+    /// How many modes are wanted, rigid ones included.
+    wanted: usize,
+}
+
+/// What one space found: the lowest pairs (the rigid ones heading them),
+/// the point below which the Sturm count confirmed them, rad²/s², and the
+/// shift near the lowest modes if one was taken (for the next warm
+/// solve), rad²/s².
+struct Solved {
+    pairs: Vec<EigenPair>,
+    checked_below: Option<f64>,
+    shift: Option<f64>,
+}
+
+/// The shift-invert operator a solve runs on.
+struct Operator {
+    factor: ShiftedFactor,
+    /// The vectors the Krylov space starts from (none: random).
+    start: Vec<Vec<f64>>,
+    /// The shift near the lowest modes, when one was taken, rad²/s².
+    shift: Option<f64>,
+    /// Modes found apart below the shift (a split shift's local modes),
+    /// kept out of the Krylov space like the rigid ones.
+    below_shift: Vec<EigenPair>,
+}
+
+impl OneSpace<'_> {
+    fn problem<'f>(&'f self, factor: &'f ShiftedFactor) -> LanczosProblem<'f> {
+        LanczosProblem {
+            k: &self.sys.stiffness,
+            m: &self.sys.mass,
+            factor,
+            k_norm: self.norms.0,
+            m_norm: self.norms.1,
+        }
+    }
+
+    /// The lowest `wanted` pairs, Sturm-checked, on the operator chosen.
+    fn solve(&self, warm: &WarmStart) -> Result<Solved, SolveError> {
+        let (pencil, symbolic, wanted) = (self.pencil, self.symbolic, self.wanted);
+        let op = self.operator(warm)?;
+        let known: Vec<EigenPair> = self.rigid.iter().chain(&op.below_shift).cloned().collect();
+        let known_vecs: Vec<Vec<f64>> = known.iter().map(|p| p.vector.clone()).collect();
+        let problem = self.problem(&op.factor);
+        let check = SturmCheck {
+            pencil,
+            symbolic,
+            lambda_max: self.lambda_max,
+            band_count: self.lambda_max.map(|_| wanted),
+            lambda_scale: self.lambda_scale,
+        };
+        let (mut pairs, mut checked_below) =
+            check.find(&problem, &known, &known_vecs, wanted, &op.start)?;
+        let short = |pairs: &[EigenPair], checked: Option<f64>| {
+            pairs.len() < wanted || (wanted > 0 && checked.is_none())
+        };
+        if short(&pairs, checked_below) && !self.rigid.is_empty() && op.factor.sigma != self.sigma {
+            // The near-zero shift of a floating model against mechanisms
+            // (motions of zero energy besides the rigid ones, not deflated):
+            // their θ = 1/(λ − σ) stand orders above the elastic modes', and
+            // rounding swamps those (the optical table set free: nine
+            // mechanisms, two elastic modes lost). The far shift, as before.
+            let far_factor = pencil.factor_llt(symbolic, self.sigma)?;
+            (pairs, checked_below) =
+                check.find(&self.problem(&far_factor), &known, &known_vecs, wanted, &[])?;
+        }
+        if short(&pairs, checked_below) && self.rigid.is_empty() {
+            // A tight cluster (many identical, weakly coupled sub-assemblies)
+            // is too flat seen from a shift far below it: move the shift to
+            // just below the lowest eigenvalue, found by Sturm bisection, so
+            // that the cluster's lowest members stand apart.
+            if let Some(near) = just_below_lowest(pencil, symbolic, self.lambda_scale)? {
+                let factor = pencil.factor_llt(symbolic, near)?;
+                (pairs, checked_below) = check.find(
+                    &self.problem(&factor),
+                    self.rigid,
+                    self.rigid_vectors,
+                    wanted,
+                    &[],
+                )?;
+            }
+        }
+        if short(&pairs, checked_below) {
+            return Err(SolveError::Unconverged {
+                found: pairs.len(),
+                wanted,
+            });
+        }
+        Ok(Solved {
+            pairs,
+            checked_below,
+            shift: op.shift,
+        })
+    }
+
+    /// The operator: a slider's last shift with its last modes, a shift
+    /// guessed from the rigid motions on the mounts, a near or split
+    /// shift probed from the far one, or the far one.
+    fn operator(&self, warm: &WarmStart) -> Result<Operator, SolveError> {
+        let (model, sys, pencil, symbolic) = (self.model, self.sys, self.pencil, self.symbolic);
+        let (rigid, wanted) = (self.rigid, self.wanted);
+        let warm_start: Vec<Vec<f64>> = if warm.dof == sys.dof() {
+            warm.vectors.clone()
+        } else {
+            Vec::new()
+        };
+        // A slider's next value: the last shift, if it is still below the
+        // spectrum (its LLᵀ exists), with the last modes as the start.
+        let reused = match warm.shift {
+            Some(s) if rigid.is_empty() && !warm_start.is_empty() => {
+                pencil.factor_llt(symbolic, s).ok().map(|f| (f, s))
+            }
+            _ => None,
+        };
+        if let Some((factor, s)) = reused {
+            return Ok(Operator {
+                factor,
+                start: warm_start,
+                shift: Some(s),
+                below_shift: Vec::new(),
+            });
+        }
+        // A cold solve of a grounded model first tries a shift just below the
+        // Rayleigh–Ritz value of the whole model's rigid motions on its mounts.
+        let cold = rigid.is_empty() && warm_start.is_empty();
+        let above = match cold && wanted > 0 {
+            true => match guessed_shift(model, sys, pencil, symbolic) {
+                Guess::Near((factor, start, s)) => {
+                    return Ok(Operator {
+                        factor,
+                        start,
+                        shift: Some(s),
+                        below_shift: Vec::new(),
+                    })
+                }
+                Guess::Above(at, below) => Some((at, below)),
+                Guess::Nothing => None,
+            },
+            false => None,
+        };
+        let far_factor = if rigid.is_empty() {
+            pencil.factor_llt(symbolic, self.sigma)?
+        } else {
+            floating_far_factor(pencil, symbolic, self.lambda_scale, self.sigma)?
+        };
+        // Seen from far below, the lowest modes of a large assembly of
+        // alike parts crowd together (θ = 1/(λ − σ) nearly equal) and
+        // Lanczos needs many restarts to tell them apart; from just
+        // below the lowest they spread out. A floating model keeps the
+        // far shift: its rigid modes at 0 must stay above it.
+        // A warm start (the last modes) converges fast from the far
+        // shift as well: the probe is for a cold solve.
+        let far = self.problem(&far_factor);
+        let mut below_shift = Vec::new();
+        let near = if !warm_start.is_empty() || !rigid.is_empty() {
+            None
+        } else {
+            match above.and_then(|(at, below)| split_shift(at, below, &far, wanted)) {
+                Some((near, local)) => {
+                    below_shift = local;
+                    Some(near)
+                }
+                None => near_shift(pencil, symbolic, &far, wanted, &[])?,
+            }
+        };
+        Ok(match near {
+            Some((factor, start, s)) => Operator {
+                factor,
+                start,
+                shift: Some(s),
+                below_shift,
+            },
+            None => Operator {
+                factor: far_factor,
+                start: warm_start,
+                shift: None,
+                below_shift,
+            },
+        })
+    }
 }
 
 /// The Sturm check around a Krylov solve: finds the lowest `wanted`

@@ -515,7 +515,7 @@ impl OneSpace<'_> {
         // shift as well: the probe is for a cold solve.
         let far = self.problem(&far_factor);
         let mut below_shift = Vec::new();
-        let near = if !warm_start.is_empty() || !rigid.is_empty() {
+        let near = if !cold {
             None
         } else {
             match above.and_then(|(at, below)| split_shift(at, below, &far, wanted)) {
@@ -775,7 +775,7 @@ fn sliced_above(rigid: &[EigenPair]) -> usize {
 
 /// Where a band from 0 Hz of a grounded model starts its slices: where a
 /// cold lowest-modes solve would, at a guessed shift under the lowest mode
-/// (its `LDLᵀ` with no negative pivot, the rigid motions as the start), else
+/// (`guessed_shift`: a factor with no eigenvalue below, the rigid motions as the start), else
 /// at the far shift `sigma` (rad²/s², below zero).
 fn grounded_band_edge(
     model: &Model,
@@ -784,14 +784,10 @@ fn grounded_band_edge(
     symbolic: &Arc<SymbolicCholesky<usize>>,
     sigma: f64,
 ) -> Result<BandEdge, SolveError> {
-    if let Some((basis, u)) = rigid_guess(model, sys) {
-        for fraction in GUESS_FRACTIONS {
-            if let Some((factor, 0)) = pencil.factor_ldlt(symbolic, fraction * u) {
-                return Ok(((factor, 0), basis));
-            }
-        }
+    match guessed_shift(model, sys, pencil, symbolic) {
+        Guess::Near((factor, basis, _)) => Ok(((factor, 0), basis)),
+        Guess::Above(..) | Guess::Nothing => Ok((factor_at(pencil, symbolic, sigma)?, Vec::new())),
     }
-    Ok((factor_at(pencil, symbolic, sigma)?, Vec::new()))
 }
 
 /// Where a band from 0 Hz of a floating model starts its slices: at the

@@ -11,6 +11,23 @@ fn sparse(model: &Model, sel: Selection) -> ModeSet {
     solve_selected(model, sel, SolverChoice::Sparse).unwrap()
 }
 
+/// The sparse mode `s` is the dense mode `d`: the same rigid flag and its
+/// frequency to 1e-9 relative (a rigid mode's to 1e-6 of `fmax`, the
+/// dense solve's highest, Hz: the dense solve leaves rigid modes at
+/// rounding, not at 0).
+fn assert_same_mode(d: &modescope::solve::Mode, s: &modescope::solve::Mode, fmax: f64) {
+    assert_eq!(d.rigid_body, s.rigid_body, "mode {}", d.index);
+    let scale = if d.rigid_body { fmax } else { d.frequency_hz };
+    let rel = (d.frequency_hz - s.frequency_hz).abs() / scale;
+    assert!(
+        rel < 1e-9 || (d.rigid_body && rel < 1e-6),
+        "mode {}: dense {} sparse {} rel {rel:e}",
+        d.index,
+        d.frequency_hz,
+        s.frequency_hz
+    );
+}
+
 fn assert_same_lowest(model: &Model, n: usize) {
     let dense = solve(model).unwrap();
     let sp = sparse(model, Selection::Lowest(n));
@@ -20,16 +37,7 @@ fn assert_same_lowest(model: &Model, n: usize) {
     assert!(sp.solver.sturm_checked_below.is_some());
     let fmax = dense.modes.last().unwrap().frequency_hz;
     for (d, s) in dense.modes.iter().zip(&sp.modes) {
-        assert_eq!(d.rigid_body, s.rigid_body, "mode {}", d.index);
-        let scale = if d.rigid_body { fmax } else { d.frequency_hz };
-        let rel = (d.frequency_hz - s.frequency_hz).abs() / scale;
-        assert!(
-            rel < 1e-9 || (d.rigid_body && rel < 1e-6),
-            "mode {}: dense {} sparse {} rel {rel:e}",
-            d.index,
-            d.frequency_hz,
-            s.frequency_hz
-        );
+        assert_same_mode(d, s, fmax);
         let res = s.residual.unwrap();
         assert!(res <= 1e-10, "mode {} residual {res:e}", s.index);
     }
@@ -252,21 +260,7 @@ fn assert_band_as_dense(
     assert_eq!(sp.modes.len(), want.len(), "{fmin}..{fmax} Hz");
     for (w, s) in want.iter().zip(&sp.modes) {
         assert_eq!(w.index, s.index);
-        assert_eq!(w.rigid_body, s.rigid_body, "mode {}", w.index);
-        let scale = if w.rigid_body {
-            fmax_all
-        } else {
-            w.frequency_hz
-        };
-        let rel = (w.frequency_hz - s.frequency_hz).abs() / scale;
-        // The dense solve leaves rigid modes at rounding, not at 0.
-        assert!(
-            rel < 1e-9 || (w.rigid_body && rel < 1e-6),
-            "mode {}: {} against {} ({rel:e})",
-            w.index,
-            w.frequency_hz,
-            s.frequency_hz
-        );
+        assert_same_mode(w, s, fmax_all);
     }
 }
 

@@ -61,8 +61,9 @@ pub struct Slicer<'a> {
 
 impl Slicer<'_> {
     /// Every eigenpair with `lo ≤ λ < hi` (rad²/s²), ascending, given the
-    /// `LDLᵀ` at `lo` with the number of eigenvalues below it (`lower`, from
-    /// [`factor_at`]) and that `count_hi` lie below `hi`; with the number
+    /// factor at `lo` with the number of eigenvalues below it (`lower`: an
+    /// `LDLᵀ` from [`factor_at`], or an `LLᵀ` with none below) and that
+    /// `count_hi` lie below `hi`; with the number
     /// below `lo` (the first pair's index is that plus one). Every
     /// eigenvalue below `lo` that is not deflated must be unwanted: `lo`
     /// lies above the rigid-body modes. `start` (may be empty) starts the

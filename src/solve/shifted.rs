@@ -21,6 +21,7 @@ use faer::{Conj, MatMut, Side};
 
 use super::ordering::grouped_amd;
 use super::sparse_assembly::SparseSystem;
+use super::supernodal_solve::Supernodal;
 use super::SolveError;
 use faer::perm::PermRef;
 
@@ -386,6 +387,16 @@ impl ShiftedFactor {
     }
 
     fn solve_seq(&self, rhs: MatMut<'_, f64>) -> Result<(), SolveError> {
+        if let SymbolicCholeskyRaw::Supernodal(symbolic) = self.symbolic.raw() {
+            Supernodal {
+                symbolic,
+                values: &self.values,
+                unit: self.indefinite,
+                perm: self.symbolic.perm().map(|p| p.arrays()),
+            }
+            .solve_in_place(rhs);
+            return Ok(());
+        }
         let par = faer::Par::Seq;
         let mut buf = MemBuffer::try_new(
             self.symbolic
@@ -448,6 +459,7 @@ mod tests {
     use crate::model::synthetic::lattice;
     use crate::model::Floor;
     use crate::solve::sparse_assembly::assemble_sparse;
+    use faer::Mat;
 
     #[test]
     fn the_pattern_holds_whole_body_blocks_and_no_body_spans_two_supernodes() {
@@ -491,6 +503,67 @@ mod tests {
         assert!(sn.n_supernodes() <= model.bodies.len());
         for s in 0..sn.n_supernodes() {
             assert_eq!(sn.supernode_begin()[s] % 6, 0, "supernode {s}");
+        }
+    }
+
+    #[test]
+    fn the_supernodal_substitutions_agree_with_the_library_solve() {
+        // An LLᵀ below the spectrum and an LDLᵀ above its lowest modes, on
+        // blocks narrower, as wide as and wider than the widest kernel.
+        let model = lattice(7, 6, true);
+        let sys = assemble_sparse(&model).unwrap();
+        let pencil = Pencil::of_system(&sys);
+        let symbolic = pencil.analyse().unwrap();
+        let llt = pencil.factor_llt(&symbolic, -1.0).unwrap();
+        let (ldlt, below) = pencil.factor_ldlt(&symbolic, 4e5).unwrap();
+        assert!(below > 0, "the premise: an indefinite shift");
+        let n = pencil.n;
+        for factor in [&llt, &ldlt] {
+            for k in [1, 3, 8, 13] {
+                let rhs = Mat::<f64>::from_fn(n, k, |i, j| ((i * 7 + j * 13) % 17) as f64 - 8.0);
+                let mut ours = rhs.clone();
+                factor.solve_in_place(ours.as_mut()).unwrap();
+                let mut library = rhs.clone();
+                library_solve(factor, library.as_mut());
+                let scale = library.norm_max();
+                let diff = (&ours - &library).norm_max();
+                assert!(diff <= 1e-12 * scale, "k = {k}: {diff:e} of {scale:e}");
+                // And it is a solve: (K − σM) x = rhs.
+                let mut back = Mat::<f64>::zeros(n, k);
+                let shifted = pencil.shifted(factor.sigma);
+                for j in 0..n {
+                    for p in pencil.col_ptr[j]..pencil.col_ptr[j + 1] {
+                        for c in 0..k {
+                            back[(pencil.row_idx[p], c)] += shifted[p] * ours[(j, c)];
+                        }
+                    }
+                }
+                assert!((&back - &rhs).norm_max() <= 1e-9 * rhs.norm_max());
+            }
+        }
+    }
+
+    fn library_solve(factor: &ShiftedFactor, rhs: MatMut<'_, f64>) {
+        let par = faer::Par::Seq;
+        let scratch = factor
+            .symbolic
+            .solve_in_place_scratch::<f64>(rhs.ncols(), par);
+        let mut buf = MemBuffer::try_new(scratch).unwrap();
+        let stack = MemStack::new(&mut buf);
+        if factor.indefinite {
+            LdltRef::new(&factor.symbolic, &factor.values).solve_in_place_with_conj(
+                Conj::No,
+                rhs,
+                par,
+                stack,
+            );
+        } else {
+            LltRef::new(&factor.symbolic, &factor.values).solve_in_place_with_conj(
+                Conj::No,
+                rhs,
+                par,
+                stack,
+            );
         }
     }
 

@@ -1,0 +1,259 @@
+//! The forward and backward substitutions of a supernodal `LLᵀ` or
+//! `LDLᵀ` factor for a narrow block of right-hand sides.
+//!
+//! The shift-invert Krylov solve spends most of its time here: a block
+//! of 3 to 12 columns against a factor of millions of values. The
+//! library's solve multiplies each supernode's off-diagonal panel by the
+//! block through a general matrix product, which copies ("packs") the
+//! panel before every product: for so few columns the copy costs as
+//! much as the arithmetic, and the factor is read three times per pass.
+//! Here the block is kept row-major (a coordinate's columns side by
+//! side, so the scatter into a supernode's pattern touches contiguous
+//! values) and each panel is streamed once, four of its columns at a
+//! time, with the block's width a compile-time constant so that the
+//! inner products unroll, compiled for AVX2/FMA where the processor has
+//! them (pulp's dispatch, as faer's own kernels). Each entry is the same
+//! sum of the same products as in the library's solve, in another order:
+//! the two agree to rounding. On the 10 000-tile lattice a 6-column solve
+//! (two halves side by side) took 34–36 ms against the library's 42–45.
+
+use faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky;
+use faer::MatMut;
+
+/// A supernodal factor's values with the structure they lie on:
+/// `values` as the factorisation wrote them (column-major panels, one
+/// per supernode, the diagonal block on top), `unit` for an `LDLᵀ`
+/// (unit lower `L`, `D` on the panel diagonals) rather than an `LLᵀ`.
+pub struct Supernodal<'a> {
+    /// The supernodes and their row patterns.
+    pub symbolic: &'a SymbolicSupernodalCholesky<usize>,
+    /// The factor's values, `symbolic.len_val()` of them.
+    pub values: &'a [f64],
+    /// `LDLᵀ` (`true`) or `LLᵀ` (`false`).
+    pub unit: bool,
+    /// The fill-reducing permutation `(forward, inverse)`:
+    /// `forward[new] = old` coordinate; `None` for the identity.
+    pub perm: Option<(&'a [usize], &'a [usize])>,
+}
+
+impl Supernodal<'_> {
+    /// Overwrites `rhs` (`n × k`) with `A⁻¹ rhs`, `A` the factored matrix
+    /// (a block wider than eight columns in slices of eight).
+    pub fn solve_in_place(&self, mut rhs: MatMut<'_, f64>) {
+        let mut from = 0;
+        while from < rhs.ncols() {
+            let w = (rhs.ncols() - from).min(8);
+            let part = rhs.as_mut().subcols_mut(from, w);
+            match w {
+                1 => self.solve_narrow::<1>(part),
+                2 => self.solve_narrow::<2>(part),
+                3 => self.solve_narrow::<3>(part),
+                4 => self.solve_narrow::<4>(part),
+                5 => self.solve_narrow::<5>(part),
+                6 => self.solve_narrow::<6>(part),
+                7 => self.solve_narrow::<7>(part),
+                _ => self.solve_narrow::<8>(part),
+            }
+            from += w;
+        }
+    }
+
+    /// [`Supernodal::solve_in_place`] for exactly `K` columns: permuted
+    /// into rows of `K`, substituted, permuted back.
+    fn solve_narrow<const K: usize>(&self, mut rhs: MatMut<'_, f64>) {
+        let n = rhs.nrows();
+        let mut x = vec![[0.0; K]; n];
+        for (i, row) in x.iter_mut().enumerate() {
+            let from = self.perm.map_or(i, |(fwd, _)| fwd[i]);
+            for (c, v) in row.iter_mut().enumerate() {
+                *v = rhs[(from, c)];
+            }
+        }
+        pulp::Arch::new().dispatch(|| self.substitute(&mut x));
+        for i in 0..n {
+            let at = self.perm.map_or(i, |(_, inv)| inv[i]);
+            for c in 0..K {
+                rhs[(i, c)] = x[at][c];
+            }
+        }
+    }
+
+    /// `x ← L⁻ᵀ D⁻¹ L⁻¹ x` (or `L⁻ᵀ L⁻¹ x`) on the permuted block, one
+    /// row of `K` per coordinate.
+    #[inline(always)]
+    fn substitute<const K: usize>(&self, x: &mut [[f64; K]]) {
+        let sn = self.symbolic;
+        let mut tmp: Vec<[f64; K]> = Vec::new();
+        for s in 0..sn.n_supernodes() {
+            let p = self.panel(s);
+            let top = &mut x[p.begin..p.begin + p.size];
+            for j in 0..p.size {
+                let col = p.column(j);
+                if !self.unit {
+                    let d = col[j];
+                    top[j].iter_mut().for_each(|v| *v /= d);
+                }
+                let xj = top[j];
+                for (row, l) in top[j + 1..].iter_mut().zip(&col[j + 1..p.size]) {
+                    for c in 0..K {
+                        row[c] -= l * xj[c];
+                    }
+                }
+            }
+            tmp.clear();
+            tmp.resize(p.pattern.len(), [0.0; K]);
+            p.times_top(top, &mut tmp);
+            for (t, &r) in tmp.iter().zip(p.pattern) {
+                for c in 0..K {
+                    x[r][c] -= t[c];
+                }
+            }
+        }
+        if self.unit {
+            for s in 0..sn.n_supernodes() {
+                let p = self.panel(s);
+                for j in 0..p.size {
+                    let d = p.column(j)[j];
+                    x[p.begin + j].iter_mut().for_each(|v| *v /= d);
+                }
+            }
+        }
+        for s in (0..sn.n_supernodes()).rev() {
+            let p = self.panel(s);
+            tmp.clear();
+            tmp.extend(p.pattern.iter().map(|&r| x[r]));
+            let top = &mut x[p.begin..p.begin + p.size];
+            p.transpose_times_below(&tmp, top);
+            for j in (0..p.size).rev() {
+                let col = p.column(j);
+                let mut acc = [0.0; K];
+                for (row, l) in top[j + 1..].iter().zip(&col[j + 1..p.size]) {
+                    for c in 0..K {
+                        acc[c] += l * row[c];
+                    }
+                }
+                for c in 0..K {
+                    top[j][c] -= acc[c];
+                }
+                if !self.unit {
+                    let d = col[j];
+                    top[j].iter_mut().for_each(|v| *v /= d);
+                }
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn panel(&self, s: usize) -> Panel<'_> {
+        let sn = self.symbolic;
+        let begin = sn.supernode_begin()[s];
+        let size = sn.supernode_end()[s] - begin;
+        let pattern = sn.supernode(s).pattern();
+        let base = sn.col_ptr_for_val()[s];
+        let nrows = size + pattern.len();
+        Panel {
+            begin,
+            size,
+            nrows,
+            pattern,
+            values: &self.values[base..base + size * nrows],
+        }
+    }
+}
+
+/// One supernode: its first column `begin`, its `size` columns, the row
+/// pattern below its diagonal block and its values (column-major,
+/// `nrows` per column, the diagonal block on top).
+struct Panel<'a> {
+    begin: usize,
+    size: usize,
+    nrows: usize,
+    pattern: &'a [usize],
+    values: &'a [f64],
+}
+
+impl Panel<'_> {
+    /// Column `j`, the diagonal block's part first.
+    #[inline(always)]
+    fn column(&self, j: usize) -> &[f64] {
+        &self.values[j * self.nrows..(j + 1) * self.nrows]
+    }
+
+    /// Column `j` below the diagonal block.
+    #[inline(always)]
+    fn lower(&self, j: usize) -> &[f64] {
+        &self.column(j)[self.size..]
+    }
+
+    /// `tmp += L_bot · top`, four panel columns per sweep (each `tmp` row is
+    /// loaded and stored once per four columns, the panel read once).
+    #[inline(always)]
+    fn times_top<const K: usize>(&self, top: &[[f64; K]], tmp: &mut [[f64; K]]) {
+        let mut j = 0;
+        while j + 4 <= self.size {
+            let (c0, c1, c2, c3) = (
+                self.lower(j),
+                self.lower(j + 1),
+                self.lower(j + 2),
+                self.lower(j + 3),
+            );
+            let (x0, x1, x2, x3) = (top[j], top[j + 1], top[j + 2], top[j + 3]);
+            for ((((t, a0), a1), a2), a3) in tmp.iter_mut().zip(c0).zip(c1).zip(c2).zip(c3) {
+                for c in 0..K {
+                    t[c] += a0 * x0[c] + a1 * x1[c] + a2 * x2[c] + a3 * x3[c];
+                }
+            }
+            j += 4;
+        }
+        while j < self.size {
+            let x0 = top[j];
+            for (t, a0) in tmp.iter_mut().zip(self.lower(j)) {
+                for c in 0..K {
+                    t[c] += a0 * x0[c];
+                }
+            }
+            j += 1;
+        }
+    }
+
+    /// `top −= L_botᵀ · tmp`, four panel columns per sweep.
+    #[inline(always)]
+    fn transpose_times_below<const K: usize>(&self, tmp: &[[f64; K]], top: &mut [[f64; K]]) {
+        let mut j = 0;
+        while j + 4 <= self.size {
+            let (c0, c1, c2, c3) = (
+                self.lower(j),
+                self.lower(j + 1),
+                self.lower(j + 2),
+                self.lower(j + 3),
+            );
+            let mut acc = [[0.0; K]; 4];
+            for ((((t, a0), a1), a2), a3) in tmp.iter().zip(c0).zip(c1).zip(c2).zip(c3) {
+                for c in 0..K {
+                    acc[0][c] += a0 * t[c];
+                    acc[1][c] += a1 * t[c];
+                    acc[2][c] += a2 * t[c];
+                    acc[3][c] += a3 * t[c];
+                }
+            }
+            for (q, a) in acc.iter().enumerate() {
+                for c in 0..K {
+                    top[j + q][c] -= a[c];
+                }
+            }
+            j += 4;
+        }
+        while j < self.size {
+            let mut acc = [0.0; K];
+            for (t, a0) in tmp.iter().zip(self.lower(j)) {
+                for c in 0..K {
+                    acc[c] += a0 * t[c];
+                }
+            }
+            for c in 0..K {
+                top[j][c] -= acc[c];
+            }
+            j += 1;
+        }
+    }
+}

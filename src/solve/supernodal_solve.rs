@@ -69,7 +69,10 @@ impl Supernodal<'_> {
                 *v = rhs[(from, c)];
             }
         }
-        pulp::Arch::new().dispatch(|| self.substitute(&mut x));
+        pulp::Arch::new().dispatch(Substitution {
+            factor: self,
+            x: &mut x,
+        });
         for i in 0..n {
             let at = self.perm.map_or(i, |(_, inv)| inv[i]);
             for c in 0..K {
@@ -158,6 +161,23 @@ impl Supernodal<'_> {
             pattern,
             values: &self.values[base..base + size * nrows],
         }
+    }
+}
+
+/// [`Supernodal::substitute`] as an operation pulp compiles for the
+/// processor's vector instructions (a closure would be called, not
+/// inlined, and stay on the baseline's).
+struct Substitution<'f, 'x, const K: usize> {
+    factor: &'f Supernodal<'f>,
+    x: &'x mut [[f64; K]],
+}
+
+impl<const K: usize> pulp::WithSimd for Substitution<'_, '_, K> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        self.factor.substitute(self.x);
     }
 }
 

@@ -373,10 +373,10 @@ pub struct ShiftedFactor {
 impl ShiftedFactor {
     /// Overwrites `rhs` with `(K − σ M)⁻¹ rhs`, all columns at once.
     pub fn solve_in_place(&self, rhs: MatMut<'_, f64>) -> Result<(), SolveError> {
-        // The supernodal solve's own tasks are small, and threads inside
-        // it cost more in hand-offs than they gain (measured on two
-        // cores); a wide block on a large factor is split in two halves
-        // solved side by side instead.
+        // A supernodal solve's tasks are small, and threads inside it
+        // cost more in hand-offs than they gain (measured on two cores
+        // with faer's); a wide block on a large factor is split in two
+        // halves solved side by side instead.
         let b = rhs.ncols();
         if b >= 4 && self.values.len() >= 1 << 20 && rayon::current_num_threads() > 1 {
             let (left, right) = rhs.split_at_col_mut(b / 2);

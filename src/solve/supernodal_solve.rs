@@ -5,14 +5,15 @@
 //! of 3 to 12 columns against a factor of millions of values. The
 //! library's solve multiplies each supernode's off-diagonal panel by the
 //! block through a general matrix product, which copies ("packs") the
-//! panel before every product: for so few columns the copy costs as
-//! much as the arithmetic, and the factor is read three times per pass.
+//! panel before every product: for so few columns the copy costs about
+//! as much as the arithmetic (11 % and 13 % of the whole process on the
+//! 10 000-tile lattice), and the factor is read three times per pass.
 //! Here the block is kept row-major (a coordinate's columns side by
 //! side, so the scatter into a supernode's pattern touches contiguous
 //! values) and each panel is streamed once, four of its columns at a
 //! time, with the block's width a compile-time constant so that the
-//! inner products unroll, compiled for AVX2/FMA where the processor has
-//! them (pulp's dispatch, as faer's own kernels). Each entry is the same
+//! inner products unroll, compiled for AVX2 where the processor has it
+//! (pulp's dispatch, as faer's own kernels). Each entry is the same
 //! sum of the same products as in the library's solve, in another order:
 //! the two agree to rounding. On the 10 000-tile lattice a 6-column solve
 //! (two halves side by side) took 34–36 ms against the library's 42–45.

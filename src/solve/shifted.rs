@@ -397,6 +397,12 @@ impl ShiftedFactor {
             .solve_in_place(rhs);
             return Ok(());
         }
+        self.library_solve(rhs)
+    }
+
+    /// faer's own solve: for a simplicial factor, and the reference our
+    /// substitutions are tested against.
+    fn library_solve(&self, rhs: MatMut<'_, f64>) -> Result<(), SolveError> {
         let par = faer::Par::Seq;
         let mut buf = MemBuffer::try_new(
             self.symbolic
@@ -524,7 +530,7 @@ mod tests {
                 let mut ours = rhs.clone();
                 factor.solve_in_place(ours.as_mut()).unwrap();
                 let mut library = rhs.clone();
-                library_solve(factor, library.as_mut());
+                factor.library_solve(library.as_mut()).unwrap();
                 let scale = library.norm_max();
                 let diff = (&ours - &library).norm_max();
                 assert!(diff <= 1e-12 * scale, "k = {k}: {diff:e} of {scale:e}");
@@ -540,30 +546,6 @@ mod tests {
                 }
                 assert!((&back - &rhs).norm_max() <= 1e-9 * rhs.norm_max());
             }
-        }
-    }
-
-    fn library_solve(factor: &ShiftedFactor, rhs: MatMut<'_, f64>) {
-        let par = faer::Par::Seq;
-        let scratch = factor
-            .symbolic
-            .solve_in_place_scratch::<f64>(rhs.ncols(), par);
-        let mut buf = MemBuffer::try_new(scratch).unwrap();
-        let stack = MemStack::new(&mut buf);
-        if factor.indefinite {
-            LdltRef::new(&factor.symbolic, &factor.values).solve_in_place_with_conj(
-                Conj::No,
-                rhs,
-                par,
-                stack,
-            );
-        } else {
-            LltRef::new(&factor.symbolic, &factor.values).solve_in_place_with_conj(
-                Conj::No,
-                rhs,
-                par,
-                stack,
-            );
         }
     }
 

@@ -206,18 +206,19 @@ impl Panel<'_> {
         &self.column(j)[self.size..]
     }
 
+    /// Columns `j` to `j + 3` below the diagonal block.
+    #[inline(always)]
+    fn lower4(&self, j: usize) -> [&[f64]; 4] {
+        std::array::from_fn(|q| self.lower(j + q))
+    }
+
     /// `tmp += L_bot · top`, four panel columns per sweep (each `tmp` row is
     /// loaded and stored once per four columns, the panel read once).
     #[inline(always)]
     fn times_top<const K: usize>(&self, top: &[[f64; K]], tmp: &mut [[f64; K]]) {
         let mut j = 0;
         while j + 4 <= self.size {
-            let (c0, c1, c2, c3) = (
-                self.lower(j),
-                self.lower(j + 1),
-                self.lower(j + 2),
-                self.lower(j + 3),
-            );
+            let [c0, c1, c2, c3] = self.lower4(j);
             let (x0, x1, x2, x3) = (top[j], top[j + 1], top[j + 2], top[j + 3]);
             for ((((t, a0), a1), a2), a3) in tmp.iter_mut().zip(c0).zip(c1).zip(c2).zip(c3) {
                 for c in 0..K {
@@ -242,12 +243,7 @@ impl Panel<'_> {
     fn transpose_times_below<const K: usize>(&self, tmp: &[[f64; K]], top: &mut [[f64; K]]) {
         let mut j = 0;
         while j + 4 <= self.size {
-            let (c0, c1, c2, c3) = (
-                self.lower(j),
-                self.lower(j + 1),
-                self.lower(j + 2),
-                self.lower(j + 3),
-            );
+            let [c0, c1, c2, c3] = self.lower4(j);
             let mut acc = [[0.0; K]; 4];
             for ((((t, a0), a1), a2), a3) in tmp.iter().zip(c0).zip(c1).zip(c2).zip(c3) {
                 for c in 0..K {

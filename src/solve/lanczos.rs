@@ -5,7 +5,9 @@
 //! largest eigenvalues `θ = 1/(λ − σ)` are the lowest modes, well
 //! separated. A block Krylov space (several start vectors, so that
 //! repeated frequencies of symmetric structures come out together) is
-//! built with full `M`-reorthogonalisation and reduced by Rayleigh–Ritz
+//! built with full `M`-reorthogonalisation (the recurrence's own
+//! coefficients on the newest blocks first, then a pass over the whole
+//! space that removes what rounding left) and reduced by Rayleigh–Ritz
 //! after every block of at least four columns (else every four columns).
 //! Each Ritz pair's residual in the operator is read off the next block
 //! before it is normalised (only the newest block's images leave the
@@ -204,9 +206,9 @@ fn cycles(
             pending.project(p, &locked, &space);
             continue;
         }
-        let (images, on_space) = space.add_images(p, added)?;
-        pending = Pending::new(images);
-        pending.project_known(p, &locked, &space, Some(on_space));
+        let (images, coupling) = space.add_images(p, added)?;
+        pending = Pending::images(images);
+        pending.project_known(p, &locked, &space, Some(coupling));
         let exhausted = space.len >= room;
         let full = space.len + pending.cols() > sizes.max_dim;
         // Rayleigh–Ritz after every few columns: a narrow block (the
@@ -322,6 +324,9 @@ struct Pending {
     /// The largest `M`-norm of a column before projection (what is left
     /// of a column is noise below `1e-10` of it: it lies in the space).
     norm0: f64,
+    /// Whether `w` holds the images of the space's newest block (so that,
+    /// once appended, its own images couple only to it and that block).
+    from_images: bool,
 }
 
 impl Pending {
@@ -331,6 +336,15 @@ impl Pending {
             gram: Mat::zeros(0, 0),
             w,
             norm0: 0.0,
+            from_images: false,
+        }
+    }
+
+    /// The images `A Q` of the space's newest block `Q`.
+    fn images(w: Mat<f64>) -> Pending {
+        Pending {
+            from_images: true,
+            ..Pending::new(w)
         }
     }
 
@@ -338,54 +352,68 @@ impl Pending {
         self.w.ncols()
     }
 
-    /// Twice (block classical Gram–Schmidt): off the locked vectors and
-    /// the space; then `M w`, the Gram matrix, and the norm before
-    /// projection (the projected part and the removed coefficients are
+    /// Off the locked vectors and the space by block classical
+    /// Gram–Schmidt, twice, and a third time where the second pass cut a
+    /// column's norm below `1/√2` of what it was (Daniel, Gragg, Kaufman &
+    /// Stewart 1976); then `M w`, the Gram matrix, and the norm before projection
+    /// (the projected part and the removed coefficients are
     /// `M`-orthogonal, so no product with `M` is needed for it).
     fn project(&mut self, p: &LanczosProblem<'_>, locked: &Locked, space: &Space) {
         self.project_known(p, locked, space, None);
     }
 
     /// As [`Pending::project`], with the first pass's coefficients on the
-    /// space already known (`(M V)ᵀ w`: for the images of the newest
-    /// block they are its columns of `T`, so the space is read once less).
+    /// space already known: for the images of the newest block they are
+    /// its columns of `T`, nonzero (but for rounding, which the second
+    /// pass removes) only on the rows the block couples to, so the first
+    /// pass reads only those columns of the space.
     fn project_known(
         &mut self,
         p: &LanczosProblem<'_>,
         locked: &Locked,
         space: &Space,
-        known: Option<Mat<f64>>,
+        known: Option<Coupling>,
     ) {
-        let (n, b) = (self.w.nrows(), self.w.ncols());
+        let b = self.w.ncols();
         let k = space.len;
+        let v = space.v.get(.., 0..k);
+        let mv = space.mv.get(.., 0..k);
         let mut on_locked = Mat::<f64>::zeros(locked.v.ncols(), b);
         let mut on_space = Mat::<f64>::zeros(k, b);
-        let mut known = known.filter(|h| h.nrows() == k && h.ncols() == b);
-        for _ in 0..2 {
-            on_locked += project_out(&mut self.w, locked.v.as_ref(), locked.mv.as_ref());
-            let v = space.v.get(.., 0..k);
-            on_space += match known.take() {
-                // The locked vectors are M-orthogonal to the space, so
-                // taking them out first leaves these coefficients as they
-                // were (the second pass mops up the rounding).
-                Some(h) => {
-                    subtract_combination(&mut self.w, v, h.as_ref());
-                    h
-                }
-                None => project_out(&mut self.w, v, space.mv.get(.., 0..k)),
-            };
+        on_locked += project_out(&mut self.w, locked.v.as_ref(), locked.mv.as_ref());
+        match known.filter(|c| c.from + c.t.nrows() == k && c.t.ncols() == b) {
+            // The locked vectors are M-orthogonal to the space, so taking
+            // them out first leaves these coefficients as they were.
+            Some(c) => {
+                subtract_combination(&mut self.w, v.subcols(c.from, k - c.from), c.t.as_ref());
+                let mut rows = on_space.as_mut().subrows_mut(c.from, k - c.from);
+                rows += c.t.as_ref();
+            }
+            None => on_space += project_out(&mut self.w, v, mv),
         }
-        self.mw = Mat::zeros(n, b);
-        for j in 0..b {
-            sparse_matvec(p.m, self.w.col_as_slice(j), self.mw.col_as_slice_mut(j));
+        let sq = |h: &Mat<f64>, j: usize| (0..h.nrows()).map(|i| h[(i, j)].powi(2)).sum::<f64>();
+        let mut passes = 1;
+        loop {
+            let again_locked = project_out(&mut self.w, locked.v.as_ref(), locked.mv.as_ref());
+            let again_space = project_out(&mut self.w, v, mv);
+            on_locked += &again_locked;
+            on_space += &again_space;
+            passes += 1;
+            self.mw = Mat::zeros(self.w.nrows(), b);
+            for j in 0..b {
+                sparse_matvec(p.m, self.w.col_as_slice(j), self.mw.col_as_slice_mut(j));
+            }
+            self.gram = gram(self.w.as_ref(), self.mw.as_ref());
+            // Once more where this pass removed more than it left (the
+            // column's norm fell below 1/√2 of what it was).
+            let lost = (0..b)
+                .any(|j| self.gram[(j, j)].max(0.0) < sq(&again_locked, j) + sq(&again_space, j));
+            if !lost || passes >= 3 {
+                break;
+            }
         }
-        self.gram = gram(self.w.as_ref(), self.mw.as_ref());
-        let removed =
-            |h: &Mat<f64>, j: usize| (0..h.nrows()).map(|i| h[(i, j)].powi(2)).sum::<f64>();
         self.norm0 = (0..b)
-            .map(|j| {
-                (self.gram[(j, j)].max(0.0) + removed(&on_locked, j) + removed(&on_space, j)).sqrt()
-            })
+            .map(|j| (self.gram[(j, j)].max(0.0) + sq(&on_locked, j) + sq(&on_space, j)).sqrt())
             .fold(0.0, f64::max);
     }
 
@@ -472,6 +500,23 @@ struct Space {
     mv: Mat<f64>,
     t: Mat<f64>,
     len: usize,
+    /// The first column of the newest block.
+    newest: usize,
+    /// The first row of `T` the newest block's images couple to.
+    coupled_from: usize,
+    /// Blocks appended since the start or the last restart.
+    blocks: usize,
+}
+
+/// A block's columns of `T` from row `from` on (the rows above are zero
+/// in exact arithmetic). The images `A Q_j` of a Krylov block lie in the
+/// span of the blocks `j − 1`, `j` and `j + 1`; after a thick restart the
+/// first new block's images also reach every kept Ritz vector (their
+/// residuals lie in that block), and a block not made of images (a start
+/// or a fresh random block) may reach all of the space.
+struct Coupling {
+    from: usize,
+    t: Mat<f64>,
 }
 
 /// Ritz values `θ` (descending: the lowest `λ` first) and the
@@ -488,6 +533,9 @@ impl Space {
             mv: Mat::zeros(n, max_dim),
             t: Mat::zeros(max_dim, max_dim),
             len: 0,
+            newest: 0,
+            coupled_from: 0,
+            blocks: 0,
         }
     }
 
@@ -497,6 +545,13 @@ impl Space {
         let room = self.v.ncols() - self.len;
         let (q, mq) = pending.orthonormal(room)?;
         let (first, added) = (self.len, q.ncols());
+        self.coupled_from = if pending.from_images && self.blocks > 0 {
+            self.newest
+        } else {
+            0
+        };
+        self.newest = first;
+        self.blocks += 1;
         self.v
             .get_mut(.., first..first + added)
             .copy_from(q.as_ref());
@@ -509,27 +564,29 @@ impl Space {
 
     /// `A V` for the newest `added` columns (one block solve) and their
     /// rows and columns of `T`; returns the images and their columns of
-    /// `T` (`(M V)ᵀ A V_new`, the images' coordinates on the space).
+    /// `T` (`(M V)ᵀ A V_new`, the images' coordinates on the space) from
+    /// the first row they couple to.
     fn add_images(
         &mut self,
         p: &LanczosProblem<'_>,
         added: usize,
-    ) -> Result<(Mat<f64>, Mat<f64>), SolveError> {
+    ) -> Result<(Mat<f64>, Coupling), SolveError> {
         let (first, len) = (self.len - added, self.len);
+        let from = self.coupled_from.min(first);
         let mut block = self.mv.get(.., first..len).to_owned();
         p.factor.solve_in_place(block.as_mut())?;
-        let mut cols = Mat::<f64>::zeros(len, added);
+        let mut cols = Mat::<f64>::zeros(len - from, added);
         matmul(
             cols.as_mut(),
             Accum::Replace,
-            self.mv.get(.., 0..len).transpose(),
+            self.mv.get(.., from..len).transpose(),
             block.as_ref(),
             1.0,
-            parallelism(block.nrows() * len),
+            parallelism(block.nrows() * (len - from)),
         );
         for j in 0..added {
             for i in 0..len {
-                self.t[(i, first + j)] = cols[(i, j)];
+                self.t[(i, first + j)] = if i < from { 0.0 } else { cols[(i - from, j)] };
             }
         }
         // Symmetric: the new diagonal block averaged with its transpose,
@@ -544,7 +601,7 @@ impl Space {
                 self.t[(a, i)] = self.t[(i, a)];
             }
         }
-        Ok((block, cols))
+        Ok((block, Coupling { from, t: cols }))
     }
 
     /// Rayleigh–Ritz on the space.
@@ -613,6 +670,7 @@ impl Space {
             }
         }
         self.len = keep;
+        self.blocks = 0;
     }
 }
 

@@ -18,6 +18,7 @@ mod statics;
 mod supernodal_solve;
 mod symmetric_build;
 pub mod track;
+mod tree_split;
 
 pub use error::SolveError;
 pub use modes::{

@@ -6,7 +6,7 @@
 //! ordering, supernodes) depends only on the pattern and is shared, so a
 //! slider edit re-factors numerically only.
 
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
@@ -22,6 +22,7 @@ use faer::{Conj, MatMut, Side};
 use super::ordering::grouped_amd;
 use super::sparse_assembly::SparseSystem;
 use super::supernodal_solve::Supernodal;
+use super::tree_split::TreeSplit;
 use super::SolveError;
 use faer::perm::PermRef;
 
@@ -255,6 +256,7 @@ impl Pencil {
             values: l,
             sigma,
             indefinite: false,
+            split: OnceLock::new(),
         })
     }
 
@@ -296,6 +298,7 @@ impl Pencil {
             values: l,
             sigma,
             indefinite: true,
+            split: OnceLock::new(),
         };
         Some((factor, below))
     }
@@ -368,31 +371,61 @@ pub struct ShiftedFactor {
     /// The shift σ, rad²/s².
     pub sigma: f64,
     indefinite: bool,
+    /// How two threads share a solve, found at the first that asks.
+    split: OnceLock<Option<TreeSplit>>,
 }
 
 impl ShiftedFactor {
     /// Overwrites `rhs` with `(K − σ M)⁻¹ rhs`, all columns at once.
     pub fn solve_in_place(&self, rhs: MatMut<'_, f64>) -> Result<(), SolveError> {
-        // A supernodal solve's tasks are small, and threads inside it
-        // cost more in hand-offs than they gain (measured on two cores
-        // with faer's); a wide block on a large factor is split in two
-        // halves solved side by side instead.
-        let b = rhs.ncols();
-        if b >= 4 && self.values.len() >= 1 << 20 && rayon::current_num_threads() > 1 {
-            let (left, right) = rhs.split_at_col_mut(b / 2);
-            let (l, r) = rayon::join(|| self.solve_seq(left), || self.solve_seq(right));
-            return l.and(r);
+        // The substitutions of a large factor are bound by reading it, so
+        // two threads share one solve by subtrees of the elimination tree
+        // (each reads its part of the factor once); where the tree gives
+        // no such split, a block of four or more columns is solved in two
+        // halves side by side. A small factor's solve is too short for
+        // the hand-offs to pay.
+        if self.values.len() >= 1 << 20 && rayon::current_num_threads() > 1 {
+            if let Some(split) = self.split() {
+                return self.substitute(rhs, Some(split));
+            }
+            let b = rhs.ncols();
+            if b >= 4 {
+                let (left, right) = rhs.split_at_col_mut(b / 2);
+                let (l, r) = rayon::join(|| self.solve_seq(left), || self.solve_seq(right));
+                return l.and(r);
+            }
         }
         self.solve_seq(rhs)
     }
 
+    /// The two-thread split of a supernodal factor's tree, if it has one.
+    fn split(&self) -> Option<&TreeSplit> {
+        self.split
+            .get_or_init(|| match self.symbolic.raw() {
+                SymbolicCholeskyRaw::Supernodal(sn) => TreeSplit::of(sn),
+                SymbolicCholeskyRaw::Simplicial(_) => None,
+            })
+            .as_ref()
+    }
+
     fn solve_seq(&self, rhs: MatMut<'_, f64>) -> Result<(), SolveError> {
+        self.substitute(rhs, None)
+    }
+
+    /// Our substitutions for a supernodal factor (`split` between two
+    /// threads, or on this one), faer's for a simplicial one.
+    fn substitute(
+        &self,
+        rhs: MatMut<'_, f64>,
+        split: Option<&TreeSplit>,
+    ) -> Result<(), SolveError> {
         if let SymbolicCholeskyRaw::Supernodal(symbolic) = self.symbolic.raw() {
             Supernodal {
                 symbolic,
                 values: &self.values,
                 unit: self.indefinite,
                 perm: self.symbolic.perm().map(|p| p.arrays()),
+                split,
             }
             .solve_in_place(rhs);
             return Ok(());
@@ -515,7 +548,8 @@ mod tests {
     #[test]
     fn the_supernodal_substitutions_agree_with_the_library_solve() {
         // An LLᵀ below the spectrum and an LDLᵀ above its lowest modes, on
-        // blocks narrower, as wide as and wider than the widest kernel.
+        // blocks narrower, as wide as and wider than the widest kernel, on
+        // one thread and shared between two by subtrees.
         let model = lattice(7, 6, true);
         let sys = assemble_sparse(&model).unwrap();
         let pencil = Pencil::of_system(&sys);
@@ -524,11 +558,19 @@ mod tests {
         let (ldlt, below) = pencil.factor_ldlt(&symbolic, 4e5).unwrap();
         assert!(below > 0, "the premise: an indefinite shift");
         let n = pencil.n;
-        for factor in [&llt, &ldlt] {
+        // The factor is too small for `solve_in_place` to share it between
+        // threads, so both ways are called here.
+        let split = llt.split().expect("the lattice's tree splits in two");
+        for (factor, split) in [
+            (&llt, None),
+            (&ldlt, None),
+            (&llt, Some(split)),
+            (&ldlt, Some(split)),
+        ] {
             for k in [1, 3, 8, 13] {
                 let rhs = Mat::<f64>::from_fn(n, k, |i, j| ((i * 7 + j * 13) % 17) as f64 - 8.0);
                 let mut ours = rhs.clone();
-                factor.solve_in_place(ours.as_mut()).unwrap();
+                factor.substitute(ours.as_mut(), split).unwrap();
                 let mut library = rhs.clone();
                 factor.library_solve(library.as_mut()).unwrap();
                 let scale = library.norm_max();

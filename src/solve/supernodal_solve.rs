@@ -18,8 +18,12 @@
 //! the two agree to rounding. On the 10 000-tile lattice a 6-column solve
 //! (two halves side by side) took 34–36 ms against the library's 42–45.
 
+use std::ops::Range;
+
 use faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky;
 use faer::MatMut;
+
+use super::tree_split::TreeSplit;
 
 /// A supernodal factor's values with the structure they lie on:
 /// `values` as the factorisation wrote them (column-major panels, one
@@ -35,6 +39,9 @@ pub struct Supernodal<'a> {
     /// The fill-reducing permutation `(forward, inverse)`:
     /// `forward[new] = old` coordinate; `None` for the identity.
     pub perm: Option<(&'a [usize], &'a [usize])>,
+    /// Subtrees for two threads to substitute side by side
+    /// ([`TreeSplit`]); `None` for one thread.
+    pub split: Option<&'a TreeSplit>,
 }
 
 impl Supernodal<'_> {
@@ -70,10 +77,10 @@ impl Supernodal<'_> {
                 *v = rhs[(from, c)];
             }
         }
-        pulp::Arch::new().dispatch(Substitution {
-            factor: self,
-            x: &mut x,
-        });
+        match self.split {
+            Some(split) => self.substitute_split(split, &mut x),
+            None => self.sweep(&mut x, Pass::Whole),
+        }
         for i in 0..n {
             let at = self.perm.map_or(i, |(_, inv)| inv[i]);
             for c in 0..K {
@@ -82,67 +89,119 @@ impl Supernodal<'_> {
         }
     }
 
-    /// `x ← L⁻ᵀ D⁻¹ L⁻¹ x` (or `L⁻ᵀ L⁻¹ x`) on the permuted block, one
-    /// row of `K` per coordinate.
-    #[inline(always)]
-    fn substitute<const K: usize>(&self, x: &mut [[f64; K]]) {
+    /// `pass` on `x`, compiled for the processor's vector instructions.
+    fn sweep<const K: usize>(&self, x: &mut [[f64; K]], pass: Pass<'_>) {
+        pulp::Arch::new().dispatch(Sweep {
+            factor: self,
+            x,
+            pass,
+        });
+    }
+
+    /// The whole substitution with the two sides of `split` side by side:
+    /// the second side works on a copy of the block whose top rows start
+    /// at zero (they gather its updates, added afterwards), then the top
+    /// on its own, then both sides' backward sweeps (the copy given the
+    /// top's finished rows), each side's own rows copied back.
+    fn substitute_split<const K: usize>(&self, split: &TreeSplit, x: &mut Vec<[f64; K]>) {
         let sn = self.symbolic;
-        let mut tmp: Vec<[f64; K]> = Vec::new();
-        for s in 0..sn.n_supernodes() {
-            let p = self.panel(s);
-            let top = &mut x[p.begin..p.begin + p.size];
-            for j in 0..p.size {
-                let col = p.column(j);
-                if !self.unit {
-                    let d = col[j];
-                    top[j].iter_mut().for_each(|v| *v /= d);
-                }
-                let xj = top[j];
-                for (row, l) in top[j + 1..].iter_mut().zip(&col[j + 1..p.size]) {
-                    for c in 0..K {
-                        row[c] -= l * xj[c];
-                    }
+        let top_columns = || {
+            split
+                .top
+                .iter()
+                .map(|&s| sn.supernode_begin()[s]..sn.supernode_end()[s])
+        };
+        let mut other = x.clone();
+        for cols in top_columns() {
+            other[cols].fill([0.0; K]);
+        }
+        let [first, second] = &split.sides;
+        rayon::join(
+            || self.sweep(x, Pass::Forward(first)),
+            || self.sweep(&mut other, Pass::Forward(second)),
+        );
+        for cols in TreeSplit::columns(sn, second) {
+            x[cols.clone()].copy_from_slice(&other[cols]);
+        }
+        for cols in top_columns() {
+            for r in cols {
+                for c in 0..K {
+                    x[r][c] += other[r][c];
                 }
             }
-            tmp.clear();
-            tmp.resize(p.pattern.len(), [0.0; K]);
-            p.times_top(top, &mut tmp);
-            for (t, &r) in tmp.iter().zip(p.pattern) {
+        }
+        self.sweep(x, Pass::Top(&split.top));
+        for cols in top_columns() {
+            other[cols.clone()].copy_from_slice(&x[cols]);
+        }
+        rayon::join(
+            || self.sweep(x, Pass::Backward(first)),
+            || self.sweep(&mut other, Pass::Backward(second)),
+        );
+        for cols in TreeSplit::columns(sn, second) {
+            x[cols.clone()].copy_from_slice(&other[cols]);
+        }
+    }
+
+    /// Supernode `s` of the forward sweep `x ← D⁻¹ L⁻¹ x` (or `L⁻¹ x`):
+    /// its own rows solved, its updates subtracted from its ancestors'
+    /// rows, then (`LDLᵀ`) its rows divided by their pivots.
+    #[inline(always)]
+    fn forward_at<const K: usize>(&self, s: usize, x: &mut [[f64; K]], tmp: &mut Vec<[f64; K]>) {
+        let p = self.panel(s);
+        let top = &mut x[p.begin..p.begin + p.size];
+        for j in 0..p.size {
+            let col = p.column(j);
+            if !self.unit {
+                let d = col[j];
+                top[j].iter_mut().for_each(|v| *v /= d);
+            }
+            let xj = top[j];
+            for (row, l) in top[j + 1..].iter_mut().zip(&col[j + 1..p.size]) {
                 for c in 0..K {
-                    x[r][c] -= t[c];
+                    row[c] -= l * xj[c];
                 }
+            }
+        }
+        tmp.clear();
+        tmp.resize(p.pattern.len(), [0.0; K]);
+        p.times_top(top, tmp);
+        for (t, &r) in tmp.iter().zip(p.pattern) {
+            for c in 0..K {
+                x[r][c] -= t[c];
             }
         }
         if self.unit {
-            for s in 0..sn.n_supernodes() {
-                let p = self.panel(s);
-                for j in 0..p.size {
-                    let d = p.column(j)[j];
-                    x[p.begin + j].iter_mut().for_each(|v| *v /= d);
-                }
+            for j in 0..p.size {
+                let d = p.column(j)[j];
+                x[p.begin + j].iter_mut().for_each(|v| *v /= d);
             }
         }
-        for s in (0..sn.n_supernodes()).rev() {
-            let p = self.panel(s);
-            tmp.clear();
-            tmp.extend(p.pattern.iter().map(|&r| x[r]));
-            let top = &mut x[p.begin..p.begin + p.size];
-            p.transpose_times_below(&tmp, top);
-            for j in (0..p.size).rev() {
-                let col = p.column(j);
-                let mut acc = [0.0; K];
-                for (row, l) in top[j + 1..].iter().zip(&col[j + 1..p.size]) {
-                    for c in 0..K {
-                        acc[c] += l * row[c];
-                    }
-                }
+    }
+
+    /// Supernode `s` of the backward sweep `x ← L⁻ᵀ x`: its rows less the
+    /// products with its ancestors' (finished) rows, then solved.
+    #[inline(always)]
+    fn backward_at<const K: usize>(&self, s: usize, x: &mut [[f64; K]], tmp: &mut Vec<[f64; K]>) {
+        let p = self.panel(s);
+        tmp.clear();
+        tmp.extend(p.pattern.iter().map(|&r| x[r]));
+        let top = &mut x[p.begin..p.begin + p.size];
+        p.transpose_times_below(tmp, top);
+        for j in (0..p.size).rev() {
+            let col = p.column(j);
+            let mut acc = [0.0; K];
+            for (row, l) in top[j + 1..].iter().zip(&col[j + 1..p.size]) {
                 for c in 0..K {
-                    top[j][c] -= acc[c];
+                    acc[c] += l * row[c];
                 }
-                if !self.unit {
-                    let d = col[j];
-                    top[j].iter_mut().for_each(|v| *v /= d);
-                }
+            }
+            for c in 0..K {
+                top[j][c] -= acc[c];
+            }
+            if !self.unit {
+                let d = col[j];
+                top[j].iter_mut().for_each(|v| *v /= d);
             }
         }
     }
@@ -165,20 +224,59 @@ impl Supernodal<'_> {
     }
 }
 
-/// [`Supernodal::substitute`] as an operation pulp compiles for the
-/// processor's vector instructions (a closure would be called, not
-/// inlined, and stay on the baseline's).
-struct Substitution<'f, 'x, const K: usize> {
-    factor: &'f Supernodal<'f>,
-    x: &'x mut [[f64; K]],
+/// Which supernodes a sweep substitutes, in which direction.
+#[derive(Clone, Copy)]
+enum Pass<'s> {
+    /// Forward then backward over every supernode.
+    Whole,
+    /// Forward over whole subtrees.
+    Forward(&'s [Range<usize>]),
+    /// Backward over whole subtrees.
+    Backward(&'s [Range<usize>]),
+    /// Forward then backward over these supernodes (ascending), whose
+    /// descendants outside the list are done.
+    Top(&'s [usize]),
 }
 
-impl<const K: usize> pulp::WithSimd for Substitution<'_, '_, K> {
+/// A [`Pass`] as an operation pulp compiles for the processor's vector
+/// instructions (a closure would be called, not inlined, and stay on the
+/// baseline's).
+struct Sweep<'f, 'x, 's, const K: usize> {
+    factor: &'f Supernodal<'f>,
+    x: &'x mut [[f64; K]],
+    pass: Pass<'s>,
+}
+
+impl<const K: usize> pulp::WithSimd for Sweep<'_, '_, '_, K> {
     type Output = ();
 
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _simd: S) {
-        self.factor.substitute(self.x);
+        let (f, x) = (self.factor, self.x);
+        let mut tmp: Vec<[f64; K]> = Vec::new();
+        match self.pass {
+            Pass::Whole => {
+                let ns = f.symbolic.n_supernodes();
+                (0..ns).for_each(|s| f.forward_at(s, x, &mut tmp));
+                (0..ns).rev().for_each(|s| f.backward_at(s, x, &mut tmp));
+            }
+            Pass::Forward(ranges) => {
+                for s in ranges.iter().flat_map(Range::clone) {
+                    f.forward_at(s, x, &mut tmp);
+                }
+            }
+            Pass::Backward(ranges) => {
+                for s in ranges.iter().flat_map(|r| r.clone().rev()) {
+                    f.backward_at(s, x, &mut tmp);
+                }
+            }
+            Pass::Top(top) => {
+                top.iter().for_each(|&s| f.forward_at(s, x, &mut tmp));
+                top.iter()
+                    .rev()
+                    .for_each(|&s| f.backward_at(s, x, &mut tmp));
+            }
+        }
     }
 }
 

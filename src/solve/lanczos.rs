@@ -26,11 +26,11 @@
 //! Cholesky does not expose; this block form with the `M` inner product
 //! needs only the full solve.
 
-use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, Side};
 
 use super::shifted::ShiftedFactor;
 use super::sparse_assembly::sparse_matvec;
+use super::tall::{tall_times, tall_transpose_times};
 use super::SolveError;
 use faer::sparse::SparseColMat;
 
@@ -456,19 +456,10 @@ impl Pending {
 /// along the columns of `v`, measured with `mv` (`M V`, or `V` itself);
 /// returns the components removed, `Wᵀ w`.
 fn project_out(w: &mut Mat<f64>, v: faer::MatRef<'_, f64>, mv: faer::MatRef<'_, f64>) -> Mat<f64> {
-    let mut h = Mat::<f64>::zeros(v.ncols(), w.ncols());
     if v.ncols() == 0 || w.ncols() == 0 {
-        return h;
+        return Mat::<f64>::zeros(v.ncols(), w.ncols());
     }
-    let par = parallelism(w.nrows() * v.ncols());
-    matmul(
-        h.as_mut(),
-        Accum::Replace,
-        mv.transpose(),
-        w.as_ref(),
-        1.0,
-        par,
-    );
+    let h = tall_transpose_times(mv, w.as_ref());
     subtract_combination(w, v, h.as_ref());
     h
 }
@@ -478,18 +469,7 @@ fn subtract_combination(w: &mut Mat<f64>, v: faer::MatRef<'_, f64>, h: faer::Mat
     if v.ncols() == 0 || w.ncols() == 0 {
         return;
     }
-    let par = parallelism(w.nrows() * v.ncols());
-    matmul(w.as_mut(), Accum::Add, v, h, -1.0, par);
-}
-
-/// Threads only for products big enough to pay for the hand-offs (below
-/// about a million entries they cost more than they gain on two cores).
-fn parallelism(entries: usize) -> faer::Par {
-    if entries >= 1 << 20 {
-        faer::get_global_parallelism()
-    } else {
-        faer::Par::Seq
-    }
+    tall_times(w.as_mut(), Accum::Add, v, h, -1.0);
 }
 
 /// An `M`-orthonormal basis `V` with `M V` and the Rayleigh quotient
@@ -575,15 +555,7 @@ impl Space {
         let from = self.coupled_from.min(first);
         let mut block = self.mv.get(.., first..len).to_owned();
         p.factor.solve_in_place(block.as_mut())?;
-        let mut cols = Mat::<f64>::zeros(len - from, added);
-        matmul(
-            cols.as_mut(),
-            Accum::Replace,
-            self.mv.get(.., from..len).transpose(),
-            block.as_ref(),
-            1.0,
-            parallelism(block.nrows() * (len - from)),
-        );
+        let cols = tall_transpose_times(self.mv.get(.., from..len), block.as_ref());
         for j in 0..added {
             for i in 0..len {
                 self.t[(i, first + j)] = if i < from { 0.0 } else { cols[(i - from, j)] };
@@ -627,13 +599,12 @@ impl Space {
         let k = self.len;
         let take = need.min(k);
         let mut phi = Mat::<f64>::zeros(self.v.nrows(), take);
-        matmul(
+        tall_times(
             phi.as_mut(),
             Accum::Replace,
             self.v.get(.., 0..k),
             ritz.z.get(.., 0..take),
             1.0,
-            parallelism(self.v.nrows() * k),
         );
         (0..take)
             .map(|c| certify(p, phi.col_as_slice(c).to_vec()))
@@ -658,10 +629,9 @@ impl Space {
         let k = self.len;
         let keep = keep.min(k);
         let z = ritz.z.get(.., 0..keep);
-        let par = parallelism(self.v.nrows() * k);
         for m in [&mut self.v, &mut self.mv] {
             let mut kept = Mat::<f64>::zeros(m.nrows(), keep);
-            matmul(kept.as_mut(), Accum::Replace, m.get(.., 0..k), z, 1.0, par);
+            tall_times(kept.as_mut(), Accum::Replace, m.get(.., 0..k), z, 1.0);
             m.get_mut(.., 0..keep).copy_from(kept.as_ref());
         }
         for j in 0..keep {
@@ -677,15 +647,7 @@ impl Space {
 /// `wᵀ (M w)`, symmetrised.
 fn gram(w: faer::MatRef<'_, f64>, mw: faer::MatRef<'_, f64>) -> Mat<f64> {
     let b = w.ncols();
-    let mut g = Mat::<f64>::zeros(b, b);
-    matmul(
-        g.as_mut(),
-        Accum::Replace,
-        w.transpose(),
-        mw,
-        1.0,
-        parallelism(w.nrows() * b),
-    );
+    let g = tall_transpose_times(w, mw);
     Mat::from_fn(b, b, |i, j| 0.5 * (g[(i, j)] + g[(j, i)]))
 }
 
@@ -712,11 +674,10 @@ fn whiten(
     let cut = floor.max(1e-14 * top).max(f64::MIN_POSITIVE);
     let kept: Vec<usize> = (0..b).rev().filter(|&c| s[c] > cut).take(room).collect();
     let scale = Mat::from_fn(b, kept.len(), |r, c| u[(r, kept[c])] / s[kept[c]].sqrt());
-    let par = parallelism(w.nrows() * b);
     let mut q = Mat::<f64>::zeros(w.nrows(), kept.len());
     let mut mq = Mat::<f64>::zeros(w.nrows(), kept.len());
-    matmul(q.as_mut(), Accum::Replace, w, scale.as_ref(), 1.0, par);
-    matmul(mq.as_mut(), Accum::Replace, mw, scale.as_ref(), 1.0, par);
+    tall_times(q.as_mut(), Accum::Replace, w, scale.as_ref(), 1.0);
+    tall_times(mq.as_mut(), Accum::Replace, mw, scale.as_ref(), 1.0);
     Ok((q, mq))
 }
 

@@ -17,6 +17,7 @@ pub mod sparse_assembly;
 mod statics;
 mod supernodal_solve;
 mod symmetric_build;
+mod tall;
 pub mod track;
 mod tree_split;
 

@@ -103,7 +103,7 @@ impl Supernodal<'_> {
     /// at zero (they gather its updates, added afterwards), then the top
     /// on its own, then both sides' backward sweeps (the copy given the
     /// top's finished rows), each side's own rows copied back.
-    fn substitute_split<const K: usize>(&self, split: &TreeSplit, x: &mut Vec<[f64; K]>) {
+    fn substitute_split<const K: usize>(&self, split: &TreeSplit, x: &mut [[f64; K]]) {
         let sn = self.symbolic;
         let top_columns = || {
             split
@@ -111,7 +111,7 @@ impl Supernodal<'_> {
                 .iter()
                 .map(|&s| sn.supernode_begin()[s]..sn.supernode_end()[s])
         };
-        let mut other = x.clone();
+        let mut other = x.to_vec();
         for cols in top_columns() {
             other[cols].fill([0.0; K]);
         }

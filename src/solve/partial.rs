@@ -675,9 +675,19 @@ impl SturmCheck<'_> {
 type EarlyCount = Option<(f64, Option<usize>)>;
 
 /// The largest residual estimate at which the Ritz values are trusted to
-/// place the early Sturm count: their error is of the order of its
-/// square, far below the count's margin above the last wanted value.
-const EARLY_COUNT_ESTIMATE: f64 = 1e-4;
+/// place the early Sturm count. The point is above the last wanted
+/// eigenvalue whenever it is taken (Ritz values are upper bounds of the
+/// eigenvalues of their rank); the Ritz value's error, of the order of the
+/// estimate's square times the wanted modes' spread, must stay below the
+/// gap to the next eigenvalue, else the count sees that one too and the
+/// caller counts again at the converged value (one factorisation more).
+/// At `1e-2` instead of `1e-4` the count starts three to four blocks
+/// sooner: measured on the 10 000-tile lattice (its 20th and 21st modes
+/// 0.23 % apart), its Krylov phase 0.92 s against 1.03 s (medians of five
+/// interleaved runs), with the soft sensor 2.4 s against 3.2 s whole, the
+/// same single count and the same modes on both and on the primary, the
+/// 1 000-tile lattice and the optical bench.
+const EARLY_COUNT_ESTIMATE: f64 = 1e-2;
 
 /// Below this order a count costs less than the thread it would run on.
 const EARLY_COUNT_MIN_DOF: usize = 6000;
@@ -1178,9 +1188,12 @@ mod tests {
         let (point, counted) = early.expect("a large solve counts beside");
         let last = pairs[wanted - 1].value;
         // The point was placed from Ritz values not yet converged: above
-        // the converged last value, by less than the gap to the next mode.
+        // the converged last value (Ritz values are upper bounds), by about
+        // the square of the residual estimate at which it was taken, and
+        // below the next mode (the count holds the wanted ones only).
+        let settled = EARLY_COUNT_ESTIMATE.powi(2);
         assert!(
-            point > last && point < last * (1.0 + 1e-6),
+            point > last && point < last * (1.0 + settled),
             "{point} {last}"
         );
         assert_eq!(counted, Some(wanted));

@@ -17,6 +17,8 @@
 //! sum of the same products as in the library's solve, in another order:
 //! the two agree to rounding. On the 10 000-tile lattice a 6-column solve
 //! (two halves side by side) took 34–36 ms against the library's 42–45.
+//! Two threads now share one solve by subtrees of the elimination tree
+//! ([`TreeSplit`]), each reading its part of the factor once.
 
 use std::ops::Range;
 

@@ -71,7 +71,7 @@ const FIRST_SCREEN: f64 = 100.0 * RESIDUAL_TOLERANCE;
 
 /// Thick restarts before giving up (the caller's Sturm check then looks
 /// for what is missing).
-const MAX_CYCLES: usize = 40;
+pub const MAX_CYCLES: usize = 40;
 
 /// Finds `wanted` eigenpairs M-orthogonal to `deflated` (which must be
 /// `M`-orthonormal), starting from `start` (previous eigenvectors of a
@@ -83,7 +83,7 @@ pub fn lowest_pairs(
     deflated: &[Vec<f64>],
     start: &[Vec<f64>],
 ) -> Result<Vec<EigenPair>, SolveError> {
-    lowest_pairs_watched(p, wanted, deflated, start, &mut |_, _| {})
+    lowest_pairs_watched(p, wanted, deflated, start, MAX_CYCLES, &mut |_, _| {})
 }
 
 /// What a running solve shows after each Rayleigh–Ritz step: the Ritz
@@ -93,15 +93,17 @@ pub fn lowest_pairs(
 /// start work that needs the converged values early from it.
 pub type Watch<'w> = &'w mut dyn FnMut(&[f64], f64);
 
-/// As [`lowest_pairs`], showing `watch` each Rayleigh–Ritz step.
+/// As [`lowest_pairs`], with at most `max_cycles` full spaces, showing
+/// `watch` each Rayleigh–Ritz step.
 pub fn lowest_pairs_watched(
     p: &LanczosProblem<'_>,
     wanted: usize,
     deflated: &[Vec<f64>],
     start: &[Vec<f64>],
+    max_cycles: usize,
     watch: Watch<'_>,
 ) -> Result<Vec<EigenPair>, SolveError> {
-    let mut pairs = cycles(p, wanted, deflated, start, MAX_CYCLES, watch)?;
+    let mut pairs = cycles(p, wanted, deflated, start, max_cycles, watch)?;
     pairs.retain(|pair| pair.residual <= RESIDUAL_TOLERANCE);
     pairs.sort_by(|a, b| a.value.total_cmp(&b.value));
     Ok(pairs)

@@ -26,7 +26,8 @@ use std::sync::Arc;
 use faer::sparse::linalg::cholesky::SymbolicCholesky;
 
 use super::lanczos::{
-    lowest_pairs, lowest_pairs_watched, probe, EigenPair, LanczosProblem, RESIDUAL_TOLERANCE,
+    lowest_pairs, lowest_pairs_watched, probe, EigenPair, LanczosProblem, MAX_CYCLES,
+    RESIDUAL_TOLERANCE,
 };
 use super::modes::{describe_modes, rigid_influence, ModeEntry, SolverReport};
 use super::shifted::{Pencil, ShiftedFactor};
@@ -411,9 +412,23 @@ impl OneSpace<'_> {
             lambda_max: self.lambda_max,
             band_count: self.lambda_max.map(|_| wanted),
             lambda_scale: self.lambda_scale,
+            max_cycles: MAX_CYCLES,
+        };
+        // A grounded model has a way on when the first operator does not
+        // resolve the modes (the shift just below the lowest, below), so
+        // its first try stops early: a cluster too tight to tell apart
+        // from there does not come apart with more restarts (the primary's
+        // lowest 20 lie within 0.014 %: 40 restarts took 1.5 s and found 6).
+        let first = SturmCheck {
+            max_cycles: if self.rigid.is_empty() {
+                FIRST_TRY_CYCLES
+            } else {
+                MAX_CYCLES
+            },
+            ..check
         };
         let (mut pairs, mut checked_below) =
-            check.find(&problem, &known, &known_vecs, wanted, &op.start)?;
+            first.find(&problem, &known, &known_vecs, wanted, &op.start)?;
         let short = |pairs: &[EigenPair], checked: Option<f64>| {
             pairs.len() < wanted || (wanted > 0 && checked.is_none())
         };
@@ -432,7 +447,13 @@ impl OneSpace<'_> {
             // is too flat seen from a shift far below it: move the shift to
             // just below the lowest eigenvalue, found by Sturm bisection, so
             // that the cluster's lowest members stand apart.
-            if let Some(near) = just_below_lowest(pencil, symbolic, self.lambda_scale)? {
+            // The first shift lies below the spectrum when nothing was found
+            // under it; the lowest pair found is above the lowest eigenvalue.
+            let bracket = match (op.below_shift.is_empty(), pairs.first()) {
+                (true, Some(lowest)) => Some((op.factor.sigma, lowest.value)),
+                _ => None,
+            };
+            if let Some(near) = just_below_lowest(pencil, symbolic, self.lambda_scale, bracket)? {
                 let factor = pencil.factor_llt(symbolic, near)?;
                 (pairs, checked_below) = check.find(
                     &self.problem(&factor),
@@ -556,6 +577,8 @@ struct SturmCheck<'a> {
     band_count: Option<usize>,
     /// `max_i K_ii / M_ii`, rad²/s².
     lambda_scale: f64,
+    /// Full Krylov spaces the solve may build before it gives up.
+    max_cycles: usize,
 }
 
 impl SturmCheck<'_> {
@@ -663,12 +686,25 @@ impl SturmCheck<'_> {
                         counted.set(count_with(pencil, symbolic, at, Some(faer::Par::Seq)).ok());
                 });
             };
-            lowest_pairs_watched(problem, wanted, deflated, start, &mut watch)
+            lowest_pairs_watched(
+                problem,
+                wanted,
+                deflated,
+                start,
+                self.max_cycles,
+                &mut watch,
+            )
         })?;
         let early = point.map(|at| (at, counted.into_inner().flatten()));
         Ok((found, early))
     }
 }
+
+/// Restarts a grounded model's first operator may take before the shift
+/// moves just below the lowest eigenvalue. Measured: the tile lattices
+/// (200, 1 000 and 10 000 tiles), the optical bench, the lattice with the
+/// soft sensor and the primary's second try all converge within two.
+const FIRST_TRY_CYCLES: usize = 8;
 
 /// A Sturm count taken beside the solve: the point, rad²/s², and the
 /// count (`None`: it failed, and the caller counts again).
@@ -950,19 +986,29 @@ fn split_shift(
 }
 
 /// A shift just below the lowest eigenvalue, rad²/s² (within 1e-7
-/// relative, by bisection on Sturm counts from `1e-12 · scale` up), or
-/// `None` when an eigenvalue lies below `1e-12 · scale` (a mechanism).
+/// relative, by bisection on Sturm counts from `1e-12 · scale` up, or
+/// inside `bracket`, a shift thought below the lowest eigenvalue and a
+/// value thought above it, when the counts there agree), or `None` when an
+/// eigenvalue lies below `1e-12 · scale` (a mechanism).
 fn just_below_lowest(
     pencil: &Pencil,
     symbolic: &Arc<SymbolicCholesky<usize>>,
     lambda_scale: f64,
+    bracket: Option<(f64, f64)>,
 ) -> Result<Option<f64>, SolveError> {
-    let mut lo = 1e-12 * lambda_scale;
-    if lo <= 0.0 || count(pencil, symbolic, lo)? > 0 {
+    let floor = 1e-12 * lambda_scale;
+    if floor <= 0.0 || count(pencil, symbolic, floor)? > 0 {
         return Ok(None);
     }
-    let mut hi = lo;
-    while count(pencil, symbolic, hi)? == 0 {
+    let (mut lo, mut hi) = (floor, floor);
+    let mut bracketed = false;
+    if let Some((below, above)) = bracket.filter(|&(b, a)| b > floor && a > b) {
+        let above = above * (1.0 + 1e-9);
+        if count(pencil, symbolic, below)? == 0 && count(pencil, symbolic, above)? > 0 {
+            (lo, hi, bracketed) = (below, above, true);
+        }
+    }
+    while !bracketed && count(pencil, symbolic, hi)? == 0 {
         lo = hi;
         hi *= 10.0;
         if hi > 10.0 * lambda_scale {
@@ -1112,6 +1158,32 @@ mod tests {
     }
 
     #[test]
+    fn the_shift_just_below_the_lowest_mode_is_the_same_from_a_bracket() {
+        let model = lattice(9, 7, true);
+        let sys = assemble_sparse(&model).unwrap();
+        let pencil = Pencil::of_system(&sys);
+        let symbolic = pencil.analyse().unwrap();
+        let scale = diagonal_ratio_max(&sys);
+        let lambda1 = solve(&model).unwrap().modes[0].eigenvalue;
+        let searched = just_below_lowest(&pencil, &symbolic, scale, None)
+            .unwrap()
+            .unwrap();
+        // A shift below the spectrum and a value above its lowest point,
+        // as a first try leaves them; and a bracket that is not one.
+        for bracket in [
+            (0.8 * lambda1, 1.02 * lambda1),
+            (1.1 * lambda1, 1.2 * lambda1),
+        ] {
+            let s = just_below_lowest(&pencil, &symbolic, scale, Some(bracket))
+                .unwrap()
+                .unwrap();
+            assert_eq!(count(&pencil, &symbolic, s).unwrap(), 0, "{bracket:?}");
+            assert!(s >= lambda1 * (1.0 - 2e-7), "{s} {lambda1}");
+            assert!((s / searched - 1.0).abs() < 2e-7, "{s} {searched}");
+        }
+    }
+
+    #[test]
     fn the_guessed_shift_of_a_bench_on_legs_lies_within_a_quarter_below_the_lowest_mode() {
         for (nx, ny) in [(20, 10), (9, 7)] {
             let (guess, lambda1) = guess_and_lowest(&lattice(nx, ny, true));
@@ -1180,6 +1252,7 @@ mod tests {
             lambda_max: None,
             band_count: None,
             lambda_scale: diagonal_ratio_max(&sys),
+            max_cycles: MAX_CYCLES,
         };
         let wanted = 12;
         let (pairs, early) = check

@@ -31,6 +31,11 @@ const TOP_SHARE_MAX: f64 = 0.3;
 /// Subtrees looked at before settling for the best split seen.
 const EXPANSIONS_MAX: usize = 256;
 
+/// A split is kept when its slower side plus the top read less than this
+/// share of the factor (a margin for the copies of the block and the
+/// hand-offs; chosen, not tuned: the 10 000-tile lattice's lies at 0.58).
+const WORTH_BELOW: f64 = 0.8;
+
 impl TreeSplit {
     /// The split that least delays the slower side plus the top, counted
     /// in factor values read; `None` when the supernodes are not in a
@@ -47,13 +52,14 @@ impl TreeSplit {
         let parent: Vec<Option<usize>> = (0..ns)
             .map(|s| sn.supernode(s).pattern().first().map(|&r| of_col[r]))
             .collect();
-        let mut work: Vec<f64> = (0..ns)
+        // Factor values per supernode, and summed over its subtree.
+        let values: Vec<f64> = (0..ns)
             .map(|s| {
                 let size = end[s] - begin[s];
                 (size * (size + sn.supernode(s).pattern().len())) as f64
             })
             .collect();
-        let own = work.clone();
+        let mut subtree = values.clone();
         let mut first = (0..ns).collect::<Vec<_>>();
         let mut count = vec![1usize; ns];
         let mut children: Vec<Vec<usize>> = vec![Vec::new(); ns];
@@ -62,7 +68,7 @@ impl TreeSplit {
                 if p <= s {
                     return None;
                 }
-                work[p] += work[s];
+                subtree[p] += subtree[s];
                 first[p] = first[p].min(first[s]);
                 count[p] += count[s];
                 children[p].push(s);
@@ -71,7 +77,7 @@ impl TreeSplit {
         if (0..ns).any(|s| count[s] != s + 1 - first[s]) {
             return None;
         }
-        let total: f64 = own.iter().sum();
+        let total: f64 = values.iter().sum();
         let mut frontier: Vec<usize> = (0..ns).filter(|&s| parent[s].is_none()).collect();
         let mut top = Vec::new();
         let mut top_work = 0.0;
@@ -80,7 +86,7 @@ impl TreeSplit {
             if top_work > TOP_SHARE_MAX * total || frontier.is_empty() {
                 break;
             }
-            let (sides, slower) = balanced(&frontier, &work);
+            let (sides, slower) = balanced(&frontier, &subtree);
             let cost = slower + top_work;
             if best.as_ref().is_none_or(|(c, _)| cost < *c)
                 && !sides[0].is_empty()
@@ -101,13 +107,13 @@ impl TreeSplit {
             let (at, _) = frontier
                 .iter()
                 .enumerate()
-                .max_by(|a, b| work[*a.1].total_cmp(&work[*b.1]))?;
+                .max_by(|a, b| subtree[*a.1].total_cmp(&subtree[*b.1]))?;
             let root = frontier.swap_remove(at);
             top.push(root);
-            top_work += own[root];
+            top_work += values[root];
             frontier.extend_from_slice(&children[root]);
         }
-        best.filter(|(cost, _)| *cost < 0.8 * total)
+        best.filter(|(cost, _)| *cost < WORTH_BELOW * total)
             .map(|(_, split)| split)
     }
 
@@ -125,15 +131,15 @@ impl TreeSplit {
 /// Subtrees dealt to two sides, heaviest first to the lighter side
 /// (longest processing time first); returns the sides and the heavier
 /// side's work.
-fn balanced(frontier: &[usize], work: &[f64]) -> ([Vec<usize>; 2], f64) {
+fn balanced(frontier: &[usize], subtree: &[f64]) -> ([Vec<usize>; 2], f64) {
     let mut order = frontier.to_vec();
-    order.sort_by(|a, b| work[*b].total_cmp(&work[*a]));
+    order.sort_by(|a, b| subtree[*b].total_cmp(&subtree[*a]));
     let mut sides: [Vec<usize>; 2] = [Vec::new(), Vec::new()];
     let mut load = [0.0f64; 2];
     for s in order {
         let i = usize::from(load[1] < load[0]);
         sides[i].push(s);
-        load[i] += work[s];
+        load[i] += subtree[s];
     }
     (sides, load[0].max(load[1]))
 }

@@ -421,7 +421,7 @@ impl OneSpace<'_> {
         // lowest 20 lie within 0.014 %: 40 restarts took 1.5 s and found 6).
         let first = SturmCheck {
             max_cycles: if self.rigid.is_empty() {
-                FIRST_TRY_CYCLES
+                first_try_cycles(wanted)
             } else {
                 MAX_CYCLES
             },
@@ -661,7 +661,15 @@ impl SturmCheck<'_> {
             && self.pencil.dim() >= EARLY_COUNT_MIN_DOF
             && rayon::current_num_threads() > 1;
         if !beside {
-            return Ok((lowest_pairs(problem, wanted, deflated, start)?, None));
+            let found = lowest_pairs_watched(
+                problem,
+                wanted,
+                deflated,
+                start,
+                self.max_cycles,
+                &mut |_, _| {},
+            )?;
+            return Ok((found, None));
         }
         let (pencil, symbolic) = (self.pencil, self.symbolic);
         let counted = std::sync::OnceLock::new();
@@ -701,10 +709,14 @@ impl SturmCheck<'_> {
 }
 
 /// Restarts a grounded model's first operator may take before the shift
-/// moves just below the lowest eigenvalue. Measured: the tile lattices
-/// (200, 1 000 and 10 000 tiles), the optical bench, the lattice with the
-/// soft sensor and the primary's second try all converge within two.
-const FIRST_TRY_CYCLES: usize = 8;
+/// moves just below the lowest eigenvalue, for `wanted` modes. Measured:
+/// the lowest 20 of the tile lattices (200, 1 000 and 10 000 tiles), the
+/// optical bench, the lattice with the soft sensor and the primary's
+/// second try converge within 2 restarts; more modes take more (30 × 30
+/// tiles: 100 modes 5, 150 modes 8; 10 000 tiles, 53 modes: 4).
+fn first_try_cycles(wanted: usize) -> usize {
+    (8 + wanted / 10).min(MAX_CYCLES)
+}
 
 /// A Sturm count taken beside the solve: the point, rad²/s², and the
 /// count (`None`: it failed, and the caller counts again).

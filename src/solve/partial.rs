@@ -1009,7 +1009,7 @@ fn just_below_lowest(
     bracket: Option<(f64, f64)>,
 ) -> Result<Option<f64>, SolveError> {
     let floor = 1e-12 * lambda_scale;
-    if floor <= 0.0 || count(pencil, symbolic, floor)? > 0 {
+    if floor <= 0.0 {
         return Ok(None);
     }
     let (mut lo, mut hi) = (floor, floor);
@@ -1019,6 +1019,10 @@ fn just_below_lowest(
         if count(pencil, symbolic, below)? == 0 && count(pencil, symbolic, above)? > 0 {
             (lo, hi, bracketed) = (below, above, true);
         }
+    }
+    // Nothing below a bracket's lower end means nothing below the floor.
+    if !bracketed && count(pencil, symbolic, floor)? > 0 {
+        return Ok(None);
     }
     while !bracketed && count(pencil, symbolic, hi)? == 0 {
         lo = hi;

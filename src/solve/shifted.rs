@@ -391,11 +391,14 @@ impl ShiftedFactor {
             let b = rhs.ncols();
             if b >= 4 {
                 let (left, right) = rhs.split_at_col_mut(b / 2);
-                let (l, r) = rayon::join(|| self.solve_seq(left), || self.solve_seq(right));
+                let (l, r) = rayon::join(
+                    || self.substitute(left, None),
+                    || self.substitute(right, None),
+                );
                 return l.and(r);
             }
         }
-        self.solve_seq(rhs)
+        self.substitute(rhs, None)
     }
 
     /// The two-thread split of a supernodal factor's tree, if it has one.
@@ -406,10 +409,6 @@ impl ShiftedFactor {
                 SymbolicCholeskyRaw::Simplicial(_) => None,
             })
             .as_ref()
-    }
-
-    fn solve_seq(&self, rhs: MatMut<'_, f64>) -> Result<(), SolveError> {
-        self.substitute(rhs, None)
     }
 
     /// Our substitutions for a supernodal factor (`split` between two

@@ -10,6 +10,7 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::Context;
+use rayon::prelude::*;
 use serde_json::{json, Map, Value};
 
 use crate::model::Model;
@@ -186,19 +187,55 @@ pub fn write_json(
     write!(out, ",\n  \"solver\": ")?;
     serde_json::to_writer(&mut *out, &solver)?;
     write!(out, ",\n  \"modes\": [")?;
-    for (k, mode) in modes.modes.iter().enumerate() {
-        if k > 0 {
-            write!(out, ",")?;
-        }
-        write!(out, "\n    ")?;
-        write_mode(out, m, mode, strain_threshold)?;
-    }
+    let parallel = m.bodies.len() + m.connections.len() >= PARALLEL_WRITE_ITEMS;
+    write_modes(out, m, &modes.modes, strain_threshold, parallel)?;
     write!(out, "\n  ]")?;
     if let Some(st) = statics {
         write!(out, ",\n  \"static\": ")?;
         serde_json::to_writer(&mut *out, &static_json(m, st))?;
     }
     writeln!(out, "\n}}")?;
+    Ok(())
+}
+
+/// Bodies plus connections from which the modes are written in parallel.
+const PARALLEL_WRITE_ITEMS: usize = 5000;
+
+/// The modes of the `--json` document, comma-separated. With `parallel`,
+/// a batch of modes at a time is written to text on every core (at 10 000
+/// bodies a mode is about 1.9 MB of text and 5 ms), then streamed in
+/// order, so memory stays bounded by one batch.
+fn write_modes(
+    out: &mut impl Write,
+    m: &Model,
+    modes: &[Mode],
+    strain_threshold: Option<f64>,
+    parallel: bool,
+) -> anyhow::Result<()> {
+    let batch = if parallel {
+        2 * rayon::current_num_threads()
+    } else {
+        1
+    };
+    let text = |mode: &Mode| -> anyhow::Result<Vec<u8>> {
+        let mut t = Vec::new();
+        write_mode(&mut t, m, mode, strain_threshold)?;
+        Ok(t)
+    };
+    for (b, chunk) in modes.chunks(batch).enumerate() {
+        let texts: Vec<anyhow::Result<Vec<u8>>> = if parallel {
+            chunk.par_iter().map(text).collect()
+        } else {
+            chunk.iter().map(text).collect()
+        };
+        for (k, t) in texts.into_iter().enumerate() {
+            if b + k > 0 {
+                write!(out, ",")?;
+            }
+            write!(out, "\n    ")?;
+            out.write_all(&t?)?;
+        }
+    }
     Ok(())
 }
 
@@ -441,6 +478,24 @@ fn static_table(m: &Model, st: &StaticSolution) -> String {
 #[cfg(test)]
 mod tests {
     use super::newtons;
+
+    #[test]
+    fn the_modes_written_on_every_core_are_the_text_written_on_one() {
+        let m = crate::model::synthetic::lattice(6, 5, true);
+        let modes = crate::solve::solve(&m).unwrap();
+        assert!(modes.modes.len() > 20, "several batches");
+        let text = |parallel| {
+            let mut out = Vec::new();
+            super::write_modes(&mut out, &m, &modes.modes, Some(0.01), parallel).unwrap();
+            String::from_utf8(out).unwrap()
+        };
+        let one = text(false);
+        assert_eq!(text(true), one);
+        // Comma-separated objects: a JSON array once bracketed.
+        let read: serde_json::Value = serde_json::from_str(&format!("[{one}]")).unwrap();
+        assert_eq!(read.as_array().unwrap().len(), modes.modes.len());
+        assert_eq!(read[3]["index"], 4);
+    }
 
     #[test]
     fn a_force_that_rounds_to_zero_has_no_sign() {

@@ -44,6 +44,13 @@ pub fn parse(text: &str, file: &str) -> Result<Loaded, ModelError> {
 /// Parses model text into the file as written, without the format's
 /// checks (JSON syntax and field types only).
 pub fn parse_raw(text: &str, file: &str) -> Result<RawModel, ModelError> {
+    // A large file's records are read on every core; a failure is read
+    // again below, on one thread, to name where it is.
+    if text.len() >= PARALLEL_PARSE_BYTES {
+        if let Some(raw) = super::raw_de::parse_parallel(text) {
+            return Ok(raw);
+        }
+    }
     super::error::parse_json_at_path(text).map_err(|s| {
         // Where the text is JSON, name the body or connection by its name
         // and a misspelt key by what it was probably meant to be.
@@ -68,6 +75,10 @@ pub fn parse_raw(text: &str, file: &str) -> Result<RawModel, ModelError> {
         }
     })
 }
+
+/// Text length from which a model file is parsed on every core (about
+/// 250 bodies and connections).
+const PARALLEL_PARSE_BYTES: usize = 64 * 1024;
 
 /// The file text of a raw model: pretty JSON with a final newline. An
 /// error is returned, never an empty text that a save would write.

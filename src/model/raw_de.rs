@@ -10,9 +10,11 @@
 //! field`) so that errors read as before.
 
 use std::fmt;
+use std::marker::PhantomData;
 
 use serde::de::{self, Deserializer, MapAccess, Visitor};
 use serde::Deserialize;
+use serde_json::value::RawValue;
 use serde_json::{Map, Value};
 
 use super::form::FormText;
@@ -173,16 +175,47 @@ impl<'de> Deserialize<'de> for RawConnection {
     }
 }
 
-struct ModelVisitor;
+/// A model file's top level with its bodies read as `B` and its
+/// connections as `C`: the records themselves, or their raw text for a
+/// parallel parse ([`parse_parallel`]).
+struct Top<B, C> {
+    format: String,
+    name: Option<String>,
+    gravity: Option<[f64; 3]>,
+    bodies: Vec<B>,
+    connections: Vec<C>,
+    floor: Option<RawFloor>,
+    damping: Option<RawDamping>,
+    note: Option<String>,
+    extra: Map<String, Value>,
+}
 
-impl<'de> Visitor<'de> for ModelVisitor {
-    type Value = RawModel;
+impl<B, C> Top<B, C> {
+    fn into_raw(self, bodies: Vec<RawBody>, connections: Vec<RawConnection>) -> RawModel {
+        RawModel {
+            format: self.format,
+            name: self.name,
+            gravity: self.gravity,
+            bodies,
+            connections,
+            floor: self.floor,
+            damping: self.damping,
+            note: self.note,
+            extra: self.extra,
+        }
+    }
+}
+
+struct ModelVisitor<B, C>(PhantomData<(B, C)>);
+
+impl<'de, B: Deserialize<'de>, C: Deserialize<'de>> Visitor<'de> for ModelVisitor<B, C> {
+    type Value = Top<B, C>;
 
     fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
         f.write_str("a model object")
     }
 
-    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<RawModel, A::Error> {
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Top<B, C>, A::Error> {
         let mut format = None;
         let mut name = None::<Option<String>>;
         let mut gravity = None::<Option<[f64; 3]>>;
@@ -204,7 +237,7 @@ impl<'de> Visitor<'de> for ModelVisitor {
                 _ => keep(&mut extra, key, &mut map)?,
             }
         }
-        Ok(RawModel {
+        Ok(Top {
             format: required(format, "format")?,
             name: name.flatten(),
             gravity: gravity.flatten(),
@@ -220,9 +253,46 @@ impl<'de> Visitor<'de> for ModelVisitor {
 
 impl<'de> Deserialize<'de> for RawModel {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        d.deserialize_map(ModelVisitor)
+        let mut top = d.deserialize_map(ModelVisitor::<RawBody, RawConnection>(PhantomData))?;
+        let (bodies, connections) = (
+            std::mem::take(&mut top.bodies),
+            std::mem::take(&mut top.connections),
+        );
+        Ok(top.into_raw(bodies, connections))
     }
 }
+
+/// Parses a model text with its bodies and connections read on every
+/// core: the top level is read with each record kept as its raw text
+/// (checked as JSON, not yet read), then the records are read side by
+/// side. `None` when anything fails; the caller then reads the text on
+/// one thread, which names the failure at its path.
+pub fn parse_parallel(text: &str) -> Option<RawModel> {
+    use rayon::prelude::*;
+    let mut de = serde_json::Deserializer::from_str(text);
+    let top = de
+        .deserialize_map(ModelVisitor::<&RawValue, &RawValue>(PhantomData))
+        .ok()?;
+    de.end().ok()?;
+    let bodies = top
+        .bodies
+        .par_iter()
+        .with_min_len(PARALLEL_RECORDS)
+        .map(|r| serde_json::from_str::<RawBody>(r.get()))
+        .collect::<Result<Vec<_>, _>>()
+        .ok()?;
+    let connections = top
+        .connections
+        .par_iter()
+        .with_min_len(PARALLEL_RECORDS)
+        .map(|r| serde_json::from_str::<RawConnection>(r.get()))
+        .collect::<Result<Vec<_>, _>>()
+        .ok()?;
+    Some(top.into_raw(bodies, connections))
+}
+
+/// Records a task of [`parse_parallel`] reads.
+const PARALLEL_RECORDS: usize = 256;
 
 #[cfg(test)]
 mod tests {
@@ -257,6 +327,55 @@ mod tests {
         // Written back and read again, nothing changes.
         let again: RawModel = serde_json::from_str(&serde_json::to_string(&raw).unwrap()).unwrap();
         assert_eq!(again, raw);
+    }
+
+    /// A model text of `n` bodies in a row, each tied to the next, with
+    /// unknown keys on every kind of record.
+    fn row_text(n: usize) -> String {
+        let mut model = serde_json::json!({"format": "modescope-model/1", "x_top": [1, 2],
+            "name": "row", "floor": {"condition": "as_modeled"}, "bodies": [], "connections": []});
+        for i in 0..n {
+            model["bodies"].as_array_mut().unwrap().push(serde_json::json!({
+                "name": format!("b{i}"), "mass": 1.0 + i as f64 * 0.1, "com": [i, 0, 0],
+                "inertia": [1, 1, 1], "x_body": i,
+                "surfaces": [{"center": [i, 0, 0], "half_u": [0.4, 0, 0], "half_v": [0, 0.4, 0]}]}));
+            let other = if i == 0 {
+                "ground".to_string()
+            } else {
+                format!("b{}", i - 1)
+            };
+            model["connections"]
+                .as_array_mut()
+                .unwrap()
+                .push(serde_json::json!({
+                "name": format!("c{i}"), "bodies": [format!("b{i}"), other], "point": [i, 0, 0],
+                "stiffness": {"diagonal": [1e6, 2e6, 3e6, 10, 20, 30]}, "role": "stage",
+                "x_connection": {"k": i}}));
+        }
+        serde_json::to_string_pretty(&model).unwrap()
+    }
+
+    #[test]
+    fn the_parallel_parse_reads_what_the_serial_one_does() {
+        let text = row_text(700);
+        let serial: RawModel = serde_json::from_str(&text).unwrap();
+        let parallel = parse_parallel(&text).expect("a valid text parses");
+        assert_eq!(parallel, serial);
+        assert_eq!(parallel.connections[699].extra["x_connection"]["k"], 699);
+        assert_eq!(parallel.extra["x_top"], serde_json::json!([1, 2]));
+    }
+
+    #[test]
+    fn a_bad_record_found_by_the_parallel_parse_is_named_at_its_path() {
+        let text = row_text(700).replacen("\"c650\"", "650", 1);
+        assert!(parse_parallel(&text).is_none());
+        let err = crate::model::parse(&text, "row.json")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("connections[650]"), "{err}");
+        let trailing = format!("{} {{}}", row_text(700));
+        assert!(parse_parallel(&trailing).is_none());
+        assert!(serde_json::from_str::<RawModel>(&trailing).is_err());
     }
 
     #[test]

@@ -4,10 +4,10 @@
 //! connection stores.
 
 use faer::Mat;
-use nalgebra::{SMatrix, Vector3};
+use nalgebra::Vector3;
 use rayon::prelude::*;
 
-use super::assembly::{assemble, body_mass, ActiveConnection, Assembly};
+use super::assembly::{assemble, ActiveConnection, Assembly};
 use super::eigen::generalized_eigen;
 use super::reduce::{null_space, project};
 use super::SolveError;
@@ -204,15 +204,19 @@ pub(crate) fn describe_modes(
 ) -> Vec<Mode> {
     let rigid_vectors = rigid_influence(model);
     let rigid_mass: Vec<f64> = rigid_vectors.iter().map(|r| quad(model, r, r)).collect();
-    let one = |e| describe_one(model, connections, &rigid_vectors, &rigid_mass, e);
+    let parallel =
+        entries.len() * (connections.len() + model.bodies.len()) >= PARALLEL_DESCRIBE_WORK;
+    let strain = strain_energies(model, connections, &entries, parallel);
+    let one = |(e, strain)| describe_one(model, &rigid_vectors, &rigid_mass, e, strain);
     // Each mode is described on its own, so the modes of a large model
-    // share out over the cores (at 10 000 bodies about 9 ms a mode); a
-    // small one's (0.15 ms a mode at 200 bodies) stay on this thread,
-    // where waking the pool would cost more than it saves.
-    if entries.len() * (connections.len() + model.bodies.len()) >= PARALLEL_DESCRIBE_WORK {
-        entries.into_par_iter().map(one).collect()
+    // share out over the cores; a small one's (0.15 ms a mode at 200
+    // bodies) stay on this thread, where waking the pool would cost more
+    // than it saves.
+    let work = entries.into_iter().zip(strain);
+    if parallel {
+        work.collect::<Vec<_>>().into_par_iter().map(one).collect()
     } else {
-        entries.into_iter().map(one).collect()
+        work.map(one).collect()
     }
 }
 
@@ -223,24 +227,25 @@ const PARALLEL_DESCRIBE_WORK: usize = 200_000;
 /// One mode's frequency, energy fractions, effective masses and motions.
 fn describe_one(
     model: &Model,
-    connections: &[ActiveConnection],
     rigid_vectors: &[Vec<f64>],
     rigid_mass: &[f64],
     e: ModeEntry,
+    strain_energy_fraction: Vec<f64>,
 ) -> Mode {
     let shape = e.shape;
     let lambda = e.eigenvalue;
     let frequency_hz = frequency_from_eigenvalue(lambda);
     let rigid_body = e.rigid_body;
-    let strain_energy_fraction = strain_energy(model, connections, &shape, rigid_body);
+    // One product `Mφ` serves the effective masses and every body's share.
+    let m_shape = mass_times(model, &shape);
     let mut effective_mass_fraction = [0.0; 6];
     for d in 0..6 {
-        let gamma = quad(model, &shape, &rigid_vectors[d]);
+        let gamma = dot(&rigid_vectors[d], &m_shape);
         if rigid_mass[d] > 0.0 {
             effective_mass_fraction[d] = gamma * gamma / rigid_mass[d];
         }
     }
-    let (kinetic_energy_fraction, motions) = motions(model, &shape);
+    let (kinetic_energy_fraction, motions) = motions(&shape, &m_shape);
     let dominant = motions
         .first()
         .map(|m| {
@@ -269,17 +274,26 @@ fn describe_one(
 
 /// `aᵀ M b` with the block-diagonal body mass matrices.
 pub(crate) fn quad(model: &Model, a: &[f64], b: &[f64]) -> f64 {
-    model
-        .bodies
-        .iter()
-        .enumerate()
-        .map(|(i, body)| {
-            let m = body_mass(body.mass_kg, &body.inertia);
-            let va = SMatrix::<f64, 6, 1>::from_column_slice(&a[6 * i..6 * i + 6]);
-            let vb = SMatrix::<f64, 6, 1>::from_column_slice(&b[6 * i..6 * i + 6]);
-            (va.transpose() * m * vb)[(0, 0)]
-        })
-        .sum()
+    dot(a, &mass_times(model, b))
+}
+
+/// `M v` with the block-diagonal body mass matrices `[m I, 0; 0, J]`
+/// (N·s² per metre of translation, N·m·s² per radian of rotation).
+pub(crate) fn mass_times(model: &Model, v: &[f64]) -> Vec<f64> {
+    let mut out = vec![0.0; v.len()];
+    for (i, body) in model.bodies.iter().enumerate() {
+        let (q, mq) = (&v[6 * i..6 * i + 6], &mut out[6 * i..6 * i + 6]);
+        for k in 0..3 {
+            mq[k] = body.mass_kg * q[k];
+        }
+        let jr = body.inertia * Vector3::new(q[3], q[4], q[5]);
+        mq[3..].copy_from_slice(jr.as_slice());
+    }
+    out
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 /// Rigid motions of the whole model: unit translation along each axis and
@@ -305,36 +319,67 @@ pub(crate) fn rigid_influence(model: &Model) -> Vec<Vec<f64>> {
         .collect()
 }
 
-fn strain_energy(
+/// Each mode's strain energy per connection (model order) over its total;
+/// zeros for a rigid-body mode. The connections are the outer loop: each
+/// one's maps and stiffness (about 0.9 kB) are read once for every mode,
+/// not once a mode (at 50 000 connections and 20 modes the mode-by-mode
+/// order read 0.9 GB).
+fn strain_energies(
     model: &Model,
     connections: &[ActiveConnection],
-    shape: &[f64],
-    rigid: bool,
-) -> Vec<f64> {
-    let mut e = vec![0.0; model.connections.len()];
-    if rigid {
-        return e;
+    entries: &[ModeEntry],
+    parallel: bool,
+) -> Vec<Vec<f64>> {
+    let modes = entries.len();
+    let mut energy = vec![0.0; connections.len() * modes];
+    let fill = |(chunk, out): (&[ActiveConnection], &mut [f64])| {
+        for (c, row) in chunk.iter().zip(out.chunks_mut(modes)) {
+            for (e, x) in entries.iter().zip(row) {
+                if !e.rigid_body {
+                    let d = c.relative_motion(&e.shape);
+                    *x = 0.5 * (d.transpose() * c.stiffness.k * d)[(0, 0)];
+                }
+            }
+        }
+    };
+    if parallel && modes > 0 {
+        connections
+            .par_chunks(STRAIN_CHUNK)
+            .zip(energy.par_chunks_mut(STRAIN_CHUNK * modes))
+            .for_each(fill);
+    } else if modes > 0 {
+        fill((connections, &mut energy));
     }
-    for c in connections {
-        let d = c.relative_motion(shape);
-        e[c.index] = 0.5 * (d.transpose() * c.stiffness.k * d)[(0, 0)];
-    }
-    let total: f64 = e.iter().sum();
-    if total > 0.0 {
-        e.iter_mut().for_each(|x| *x /= total);
-    }
-    e
+    (0..modes)
+        .map(|j| {
+            let mut e = vec![0.0; model.connections.len()];
+            for (i, c) in connections.iter().enumerate() {
+                e[c.index] = energy[i * modes + j];
+            }
+            let total: f64 = e.iter().sum();
+            if total > 0.0 {
+                e.iter_mut().for_each(|x| *x /= total);
+            }
+            e
+        })
+        .collect()
 }
 
-fn motions(model: &Model, shape: &[f64]) -> (Vec<f64>, Vec<BodyMotion>) {
-    let mut fractions = Vec::with_capacity(model.bodies.len());
-    let mut motions = Vec::with_capacity(model.bodies.len());
-    let total = quad(model, shape, shape).max(f64::MIN_POSITIVE);
-    for (i, b) in model.bodies.iter().enumerate() {
-        let m = body_mass(b.mass_kg, &b.inertia);
-        let q = SMatrix::<f64, 6, 1>::from_column_slice(&shape[6 * i..6 * i + 6]);
-        let mq = m * q;
-        let parts: Vec<f64> = (0..6).map(|k| q[k] * mq[k] / total).collect();
+/// Connections a task of [`strain_energies`] takes.
+const STRAIN_CHUNK: usize = 1024;
+
+/// Each body's share of the kinetic energy of `shape` (`m_shape` = `Mφ`)
+/// and the bodies ordered by the share of their largest component.
+fn motions(shape: &[f64], m_shape: &[f64]) -> (Vec<f64>, Vec<BodyMotion>) {
+    let bodies = shape.len() / 6;
+    let mut fractions = Vec::with_capacity(bodies);
+    let mut motions = Vec::with_capacity(bodies);
+    let total = dot(shape, m_shape).max(f64::MIN_POSITIVE);
+    for i in 0..bodies {
+        let mut parts = [0.0; 6];
+        for (k, p) in parts.iter_mut().enumerate() {
+            *p = shape[6 * i + k] * m_shape[6 * i + k] / total;
+        }
         let body_total: f64 = parts.iter().sum();
         let (component, component_fraction) = parts
             .iter()
@@ -352,4 +397,55 @@ fn motions(model: &Model, shape: &[f64]) -> (Vec<f64>, Vec<BodyMotion>) {
     }
     motions.sort_by(|a, b| b.component_fraction.total_cmp(&a.component_fraction));
     (fractions, motions)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solve::assembly::active_connections;
+
+    #[test]
+    fn strain_energies_connection_by_connection_are_the_shares_of_half_omega_squared() {
+        let model = crate::model::synthetic::lattice(4, 3, true);
+        let set = solve(&model).unwrap();
+        let connections = active_connections(&model).unwrap();
+        let entries: Vec<ModeEntry> = set
+            .modes
+            .iter()
+            .map(|m| ModeEntry {
+                index: m.index,
+                eigenvalue: m.eigenvalue,
+                shape: m.shape.clone(),
+                rigid_body: m.rigid_body,
+                residual: None,
+            })
+            .collect();
+        let serial = strain_energies(&model, &connections, &entries, false);
+        assert_eq!(
+            strain_energies(&model, &connections, &entries, true),
+            serial
+        );
+        for (mode, fractions) in set.modes.iter().zip(&serial) {
+            assert_eq!(&mode.strain_energy_fraction, fractions);
+            // Mass-normalised: the springs hold ½ω² in all, shared out by
+            // the fractions; the bodies' kinetic shares add up to one.
+            let total: f64 = connections
+                .iter()
+                .map(|c| {
+                    let d = c.relative_motion(&mode.shape);
+                    0.5 * (d.transpose() * c.stiffness.k * d)[(0, 0)]
+                })
+                .sum();
+            assert!((total - 0.5 * mode.eigenvalue).abs() < 1e-9 * mode.eigenvalue);
+            assert!((fractions.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+            let kinetic: f64 = mode.kinetic_energy_fraction.iter().sum();
+            assert!((kinetic - 1.0).abs() < 1e-12);
+        }
+        // Every mode of a grounded model together carries all of its mass
+        // in each direction.
+        for d in 0..6 {
+            let sum: f64 = set.modes.iter().map(|m| m.effective_mass_fraction[d]).sum();
+            assert!((sum - 1.0).abs() < 1e-9, "direction {d}: {sum}");
+        }
+    }
 }

@@ -74,7 +74,18 @@ fn typos<'a>(obj: &Map<String, Value>, known: &[&'a str]) -> Vec<(String, &'a st
         .collect()
 }
 
-fn push_typos(extra: &Map<String, Value>, known: &[&str], path: &str, out: &mut Problems) {
+/// `path` is built only for a record with unknown keys (a 10 000-body
+/// file would otherwise format a path per record).
+fn push_typos(
+    extra: &Map<String, Value>,
+    known: &[&str],
+    path: impl FnOnce() -> String,
+    out: &mut Problems,
+) {
+    if extra.is_empty() {
+        return;
+    }
+    let path = path();
     for (key, meant) in typos(extra, known) {
         let at = if path.is_empty() {
             key.clone()
@@ -90,14 +101,14 @@ fn push_typos(extra: &Map<String, Value>, known: &[&str], path: &str, out: &mut 
 
 /// Records the keys of `raw` that look like typos of known keys.
 pub fn check_unknown_keys(raw: &RawModel, out: &mut Problems) {
-    push_typos(&raw.extra, &MODEL_KEYS, "", out);
+    push_typos(&raw.extra, &MODEL_KEYS, String::new, out);
     for (i, b) in raw.bodies.iter().enumerate() {
-        push_typos(&b.extra, &BODY_KEYS, &format!("bodies[{i}]"), out);
+        push_typos(&b.extra, &BODY_KEYS, || format!("bodies[{i}]"), out);
         for (j, s) in b.surfaces.iter().enumerate() {
             push_typos(
                 &s.extra,
                 &SURFACE_KEYS,
-                &format!("bodies[{i}].surfaces[{j}]"),
+                || format!("bodies[{i}].surfaces[{j}]"),
                 out,
             );
         }
@@ -106,12 +117,12 @@ pub fn check_unknown_keys(raw: &RawModel, out: &mut Problems) {
         push_typos(
             &c.extra,
             &CONNECTION_KEYS,
-            &format!("connections[{i}]"),
+            || format!("connections[{i}]"),
             out,
         );
     }
     if let Some(f) = &raw.floor {
-        push_typos(&f.extra, &FLOOR_KEYS, "floor", out);
+        push_typos(&f.extra, &FLOOR_KEYS, || "floor".to_string(), out);
     }
 }
 

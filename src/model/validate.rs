@@ -10,10 +10,11 @@ use serde_json::Value;
 use super::error::ModelError;
 use super::json_read::{kind_of, numbers, parse_square, Problems};
 use super::names::{check_unknown_keys, closest, name_subjects};
-use super::raw::{RawModel, MODEL_FORMAT};
+use super::raw::{RawBody, RawConnection, RawModel, MODEL_FORMAT};
 use super::stiffness::StiffnessForm;
 use super::types::{Body, Connection, Damping, Floor, Model, Surface, STANDARD_GRAVITY};
 use super::vocab::FloorCondition;
+use rayon::prelude::*;
 
 /// Checks a raw model. `file` names the file in messages.
 pub fn validate(raw: &RawModel, file: &str) -> Result<(Model, Vec<String>), ModelError> {
@@ -83,14 +84,64 @@ fn finite3(v: &[f64; 3], path: impl FnOnce() -> String, out: &mut Problems) -> b
     ok
 }
 
+/// Checks each record on its own (on every core for a large file), with
+/// the problems gathered in file order; the values of the records that
+/// passed.
+fn each_checked<R: Sync, T: Send>(
+    records: &[R],
+    check: impl Fn(usize, &R, &mut Problems) -> Option<T> + Sync,
+    out: &mut Problems,
+) -> Vec<T> {
+    let one = |(i, r): (usize, &R)| {
+        let mut problems = Problems::default();
+        let value = check(i, r, &mut problems);
+        (value, problems)
+    };
+    let checked: Vec<(Option<T>, Problems)> = if records.len() >= PARALLEL_CHECKS {
+        records.par_iter().enumerate().map(one).collect()
+    } else {
+        records.iter().enumerate().map(one).collect()
+    };
+    let mut values = Vec::with_capacity(checked.len());
+    for (value, problems) in checked {
+        out.0.extend(problems.0);
+        values.extend(value);
+    }
+    values
+}
+
+/// Records from which a file's bodies and connections are checked on
+/// every core.
+const PARALLEL_CHECKS: usize = 2000;
+
+/// For each record, the earlier record of the same name, if any (names
+/// `skip` leaves out are not compared).
+fn earlier_of_name<'a>(
+    names: impl Iterator<Item = &'a str>,
+    skip: impl Fn(&str) -> bool,
+) -> Vec<Option<usize>> {
+    let mut seen: HashMap<&str, usize> = HashMap::with_capacity(names.size_hint().0);
+    names
+        .enumerate()
+        .map(|(i, name)| {
+            if skip(name) {
+                None
+            } else {
+                seen.insert(name, i)
+            }
+        })
+        .collect()
+}
+
 fn check_bodies(raw: &RawModel, out: &mut Problems) -> Option<Vec<Body>> {
     let before = out.0.len();
-    let mut seen: HashMap<&str, usize> = HashMap::with_capacity(raw.bodies.len());
-    let mut bodies = Vec::with_capacity(raw.bodies.len());
     if raw.bodies.is_empty() {
         out.push("bodies", "a model needs at least one body");
     }
-    for (i, b) in raw.bodies.iter().enumerate() {
+    let earlier = earlier_of_name(raw.bodies.iter().map(|b| b.name.as_str()), |name| {
+        name.trim().is_empty() || name == "ground"
+    });
+    let check = |i: usize, b: &RawBody, out: &mut Problems| {
         let p = format!("bodies[{i}]");
         if b.name.trim().is_empty() {
             out.push(&format!("{p}.name"), "name must not be empty");
@@ -99,7 +150,7 @@ fn check_bodies(raw: &RawModel, out: &mut Problems) -> Option<Vec<Body>> {
                 &format!("{p}.name"),
                 "`ground` is reserved for the fixed floor",
             );
-        } else if let Some(j) = seen.insert(&b.name, i) {
+        } else if let Some(j) = earlier[i] {
             out.push(
                 &format!("{p}.name"),
                 format!("duplicate body name `{}` (also bodies[{j}])", b.name),
@@ -127,16 +178,15 @@ fn check_bodies(raw: &RawModel, out: &mut Problems) -> Option<Vec<Body>> {
                 });
             }
         }
-        if let Some(inertia) = inertia {
-            bodies.push(Body {
-                name: b.name.clone(),
-                mass_kg: b.mass,
-                com: Vector3::from(b.com),
-                inertia,
-                surfaces,
-            });
-        }
-    }
+        inertia.map(|inertia| Body {
+            name: b.name.clone(),
+            mass_kg: b.mass,
+            com: Vector3::from(b.com),
+            inertia,
+            surfaces,
+        })
+    };
+    let bodies = each_checked(&raw.bodies, check, out);
     (out.0.len() == before).then_some(bodies)
 }
 
@@ -207,13 +257,14 @@ fn check_connections(
     out: &mut Problems,
 ) -> Option<Vec<Connection>> {
     let before = out.0.len();
-    let mut seen: HashMap<&str, usize> = HashMap::with_capacity(raw.connections.len());
-    let mut conns = Vec::with_capacity(raw.connections.len());
-    for (i, c) in raw.connections.iter().enumerate() {
+    let earlier = earlier_of_name(raw.connections.iter().map(|c| c.name.as_str()), |name| {
+        name.trim().is_empty()
+    });
+    let check = |i: usize, c: &RawConnection, out: &mut Problems| {
         let p = format!("connections[{i}]");
         if c.name.trim().is_empty() {
             out.push(&format!("{p}.name"), "name must not be empty");
-        } else if let Some(j) = seen.insert(&c.name, i) {
+        } else if let Some(j) = earlier[i] {
             out.push(
                 &format!("{p}.name"),
                 format!(
@@ -267,8 +318,8 @@ fn check_connections(
                 out.push(&sp, e);
             }
         }
-        if let (Some(stiffness), true, true) = (form, ends_ok, point_ok) {
-            conns.push(Connection {
+        match (form, ends_ok, point_ok) {
+            (Some(stiffness), true, true) => Some(Connection {
                 name: c.name.clone(),
                 body_a: ends[0],
                 body_b: ends[1],
@@ -276,9 +327,11 @@ fn check_connections(
                 role: c.role.clone(),
                 stiffness,
                 loss_factor: c.loss_factor,
-            });
+            }),
+            _ => None,
         }
-    }
+    };
+    let conns = each_checked(&raw.connections, check, out);
     (out.0.len() == before).then_some(conns)
 }
 
@@ -352,20 +405,22 @@ fn warnings(model: &Model) -> Vec<String> {
             }
         }
     }
-    for (label, range) in [("translational", 0..3), ("rotational", 3..6)] {
-        let mut lo = f64::INFINITY;
-        let mut hi: f64 = 0.0;
-        for c in &model.connections {
-            if let Ok(e) = c.stiffness.effective() {
-                for i in range.clone() {
-                    let k = e.k[(i, i)];
-                    if k > 0.0 {
-                        lo = lo.min(k);
-                        hi = hi.max(k);
-                    }
+    // The smallest and largest positive diagonal stiffness, translational
+    // and rotational, in one pass over the connections.
+    let mut span = [(f64::INFINITY, 0.0f64); 2];
+    for c in &model.connections {
+        if let Ok(e) = c.stiffness.effective() {
+            for i in 0..6 {
+                let k = e.k[(i, i)];
+                if k > 0.0 {
+                    let (lo, hi) = &mut span[i / 3];
+                    *lo = lo.min(k);
+                    *hi = hi.max(k);
                 }
             }
         }
+    }
+    for (label, (lo, hi)) in ["translational", "rotational"].into_iter().zip(span) {
         if hi > 0.0 && hi / lo > 1e10 {
             w.push(format!(
                 "{label} stiffnesses span {:.1} decades ({lo:.3e} to {hi:.3e}): the eigenproblem may lose accuracy; use a rigid form for connections meant to be rigid",
@@ -374,4 +429,69 @@ fn warnings(model: &Model) -> Vec<String> {
         }
     }
     w
+}
+
+#[cfg(test)]
+mod tests {
+    /// `n` bodies in a row, each on a mount to the ground and a stage to
+    /// the one before.
+    fn row(n: usize) -> serde_json::Value {
+        let mut bodies = Vec::new();
+        let mut connections = Vec::new();
+        for i in 0..n {
+            bodies.push(serde_json::json!({"name": format!("b{i}"), "mass": 2.0,
+                "com": [i, 0, 0], "inertia": [0.1, 0.1, 0.1]}));
+            connections.push(serde_json::json!({"name": format!("m{i}"),
+                "bodies": [format!("b{i}"), "ground"], "point": [i, 0, 0],
+                "stiffness": {"diagonal": [1e6, 1e6, 1e6]}}));
+            if i > 0 {
+                connections.push(serde_json::json!({"name": format!("s{i}"),
+                    "bodies": [format!("b{i}"), format!("b{}", i - 1)], "point": [i, 0, 0],
+                    "stiffness": {"diagonal": [1e6, 1e6, 1e6, 10, 10, 10]}}));
+            }
+        }
+        serde_json::json!({"format": "modescope-model/1", "bodies": bodies,
+            "connections": connections})
+    }
+
+    /// A large file's records are checked on every core; its problems
+    /// still come in file order, each duplicate naming the record before.
+    #[test]
+    fn problems_of_a_large_file_come_in_file_order() {
+        let mut raw = row(2100);
+        assert!(raw["bodies"].as_array().unwrap().len() >= super::PARALLEL_CHECKS);
+        assert!(crate::model::parse(&raw.to_string(), "big.json").is_ok());
+        let conns = raw["connections"].as_array_mut().unwrap();
+        conns[2400]["bodies"][0] = "nowhere".into();
+        conns[1700]["name"] = conns[10]["name"].clone();
+        conns[5]["stiffness"]["diagonal"][0] = (-1.0).into();
+        let bodies = raw["bodies"].as_array_mut().unwrap();
+        bodies[1450]["mass"] = (-1.0).into();
+        bodies[300]["name"] = bodies[2]["name"].clone();
+        let err = crate::model::parse(&raw.to_string(), "big.json").unwrap_err();
+        let crate::model::ModelError::Invalid { problems, .. } = err else {
+            panic!("{err}")
+        };
+        let paths: Vec<&str> = problems.iter().map(|p| p.path.as_str()).collect();
+        assert_eq!(
+            paths,
+            [
+                "bodies[300].name",
+                "bodies[1450].mass",
+                "connections[5].stiffness.diagonal[0]",
+                // The connections of the renamed body 300.
+                "connections[599].bodies[0]",
+                "connections[600].bodies[0]",
+                "connections[602].bodies[1]",
+                "connections[1700].name",
+                "connections[2400].bodies[0]",
+            ]
+        );
+        assert!(
+            problems[0].message.contains("also bodies[2]"),
+            "{}",
+            problems[0].message
+        );
+        assert!(problems[6].message.contains("also connections[10]"));
+    }
 }

@@ -10,6 +10,7 @@
 
 use faer::Mat;
 use nalgebra::{Matrix3, Matrix6, SMatrix, Vector3};
+use rayon::prelude::*;
 
 use super::SolveError;
 use crate::model::{Connection, EffectiveStiffness, Floor, Model, RigidKind, StiffnessForm};
@@ -81,30 +82,44 @@ pub fn stiffness_under_floor(
 /// that has no stiffness (a singular series, …) is a
 /// [`SolveError::Stiffness`] naming its connection.
 pub fn active_connections(model: &Model) -> Result<Vec<ActiveConnection>, SolveError> {
-    let mut out = Vec::new();
-    for (index, c) in model.connections.iter().enumerate() {
-        let Some(stiffness) =
+    let one = |(index, c): (usize, &Connection)| -> Result<Option<ActiveConnection>, SolveError> {
+        let stiffness =
             stiffness_under_floor(c, &model.floor).map_err(|message| SolveError::Stiffness {
                 connection: c.name.clone(),
                 message,
-            })?
-        else {
-            continue;
-        };
-        let mut sides = Vec::new();
-        for (body, sign) in [(c.body_a, 1.0), (c.body_b, -1.0)] {
-            if let Some(i) = body {
-                sides.push((i, sign, point_map(&c.point, &model.bodies[i].com)));
+            })?;
+        Ok(stiffness.map(|stiffness| {
+            let mut sides = Vec::with_capacity(2);
+            for (body, sign) in [(c.body_a, 1.0), (c.body_b, -1.0)] {
+                if let Some(i) = body {
+                    sides.push((i, sign, point_map(&c.point, &model.bodies[i].com)));
+                }
             }
-        }
-        out.push(ActiveConnection {
-            index,
-            stiffness,
-            sides,
-        });
+            ActiveConnection {
+                index,
+                stiffness,
+                sides,
+            }
+        }))
+    };
+    // Each connection on its own: a large model's share out over the
+    // cores; the first failing connection in model order is reported.
+    let each: Vec<Result<Option<ActiveConnection>, SolveError>> =
+        if model.connections.len() >= PARALLEL_CONNECTIONS {
+            model.connections.par_iter().enumerate().map(one).collect()
+        } else {
+            model.connections.iter().enumerate().map(one).collect()
+        };
+    let mut out = Vec::with_capacity(each.len());
+    for c in each {
+        out.extend(c?);
     }
     Ok(out)
 }
+
+/// Connections from which a model's are formed (and its stiffness blocks
+/// multiplied, `sparse_assembly.rs`) on every core.
+pub const PARALLEL_CONNECTIONS: usize = 2000;
 
 /// The assembled system.
 #[derive(Debug, Clone)]

@@ -12,9 +12,10 @@
 //! path.
 
 use faer::sparse::SparseColMat;
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, Matrix6};
+use rayon::prelude::*;
 
-use super::assembly::{active_connections, body_mass, ActiveConnection};
+use super::assembly::{active_connections, body_mass, ActiveConnection, PARALLEL_CONNECTIONS};
 use super::symmetric_build::BodyBlocks;
 use crate::model::{Model, RigidKind};
 
@@ -92,15 +93,32 @@ pub fn assemble_sparse(model: &Model) -> Result<SparseSystem, SparseAssemblyErro
     let reduced_to_full: Vec<usize> = (0..full_dof).filter(|&i| ties[i].is_none()).collect();
     let n = reduced_to_full.len();
 
-    let mut k_blocks = BodyBlocks::default();
-    for conn in &connections {
+    // The blocks `Gₐᵀ K G_b` of each connection are multiplied on every
+    // core for a large model, then summed in connection order on one
+    // thread, so the sums are the same bit for bit either way.
+    let blocks_of = |conn: &ActiveConnection| {
+        let mut out = Vec::with_capacity(3);
         for (ba, sa, ga) in &conn.sides {
             let left = ga.transpose() * conn.stiffness.k * *sa;
             for (bb, sb, gb) in &conn.sides {
-                k_blocks.add(*ba, *bb, &(left * gb * *sb));
+                // `BodyBlocks` keeps the pairs a ≤ b (the other is its transpose).
+                if ba <= bb {
+                    out.push((*ba, *bb, left * gb * *sb));
+                }
             }
         }
+        out
+    };
+    let products: Vec<(usize, usize, Matrix6<f64>)> = if connections.len() >= PARALLEL_CONNECTIONS {
+        connections.par_iter().flat_map_iter(blocks_of).collect()
+    } else {
+        connections.iter().flat_map(blocks_of).collect()
+    };
+    let mut k_blocks = BodyBlocks::default();
+    for (a, b, block) in &products {
+        k_blocks.add(*a, *b, block);
     }
+    drop(products);
     let mut m_blocks = BodyBlocks::default();
     for (b, body) in model.bodies.iter().enumerate() {
         m_blocks.add(b, b, &body_mass(body.mass_kg, &body.inertia));

@@ -284,17 +284,23 @@ fn sparse_matrices_are_exactly_symmetric_and_match_the_dense_assembly() {
             }
         }
     }
-    let model = lattice(4, 3, true);
-    let sys = assemble_sparse(&model).unwrap();
-    let dense = assemble(&model).unwrap();
-    let sparse_k = sys.stiffness.to_dense();
-    let scale = (0..sparse_k.nrows())
-        .map(|i| sparse_k[(i, i)].abs())
-        .fold(0.0, f64::max);
-    for i in 0..sparse_k.nrows() {
-        for j in 0..sparse_k.ncols() {
-            let d = (sparse_k[(i, j)] - dense.stiffness[(i, j)]).abs();
-            assert!(d <= 1e-12 * scale, "K[{i},{j}] differs by {d}");
+    // The second has enough connections (2 475) to be formed on every core.
+    for model in [lattice(4, 3, true), lattice(25, 20, true)] {
+        let sys = assemble_sparse(&model).unwrap();
+        let dense = assemble(&model).unwrap();
+        let sparse_k = sys.stiffness.to_dense();
+        let scale = (0..sparse_k.nrows())
+            .map(|i| sparse_k[(i, i)].abs())
+            .fold(0.0, f64::max);
+        for i in 0..sparse_k.nrows() {
+            for j in 0..sparse_k.ncols() {
+                let d = (sparse_k[(i, j)] - dense.stiffness[(i, j)]).abs();
+                assert!(d <= 1e-12 * scale, "K[{i},{j}] differs by {d}");
+            }
+        }
+        assert_eq!(sys.connections.len(), dense.connections.len());
+        for (s, d) in sys.connections.iter().zip(&dense.connections) {
+            assert_eq!((s.index, s.stiffness.k), (d.index, d.stiffness.k));
         }
     }
 }

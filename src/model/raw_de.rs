@@ -268,27 +268,24 @@ impl<'de> Deserialize<'de> for RawModel {
 /// side. `None` when anything fails; the caller then reads the text on
 /// one thread, which names the failure at its path.
 pub fn parse_parallel(text: &str) -> Option<RawModel> {
-    use rayon::prelude::*;
     let mut de = serde_json::Deserializer::from_str(text);
     let top = de
         .deserialize_map(ModelVisitor::<&RawValue, &RawValue>(PhantomData))
         .ok()?;
     de.end().ok()?;
-    let bodies = top
-        .bodies
-        .par_iter()
-        .with_min_len(PARALLEL_RECORDS)
-        .map(|r| serde_json::from_str::<RawBody>(r.get()))
-        .collect::<Result<Vec<_>, _>>()
-        .ok()?;
-    let connections = top
-        .connections
-        .par_iter()
-        .with_min_len(PARALLEL_RECORDS)
-        .map(|r| serde_json::from_str::<RawConnection>(r.get()))
-        .collect::<Result<Vec<_>, _>>()
-        .ok()?;
+    let bodies = records(&top.bodies)?;
+    let connections = records(&top.connections)?;
     Some(top.into_raw(bodies, connections))
+}
+
+/// Each record of a list read from its raw text, side by side.
+fn records<T: serde::de::DeserializeOwned + Send>(raw: &[&RawValue]) -> Option<Vec<T>> {
+    use rayon::prelude::*;
+    raw.par_iter()
+        .with_min_len(PARALLEL_RECORDS)
+        .map(|r| serde_json::from_str::<T>(r.get()))
+        .collect::<Result<Vec<_>, _>>()
+        .ok()
 }
 
 /// Records a task of [`parse_parallel`] reads.

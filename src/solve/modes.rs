@@ -11,7 +11,7 @@ use super::assembly::{assemble, ActiveConnection, Assembly};
 use super::eigen::generalized_eigen;
 use super::reduce::{null_space, project};
 use super::SolveError;
-use crate::model::Model;
+use crate::model::{Body, Model};
 
 /// The six global directions of effective mass: translations along x, y, z
 /// and rotations about axes through the model's centre of mass.
@@ -272,9 +272,19 @@ fn describe_one(
     }
 }
 
-/// `aᵀ M b` with the block-diagonal body mass matrices.
+/// `aᵀ M b` with the block-diagonal body mass matrices, without forming
+/// `M b` whole (the mode tracking calls this for every pair of modes).
 pub(crate) fn quad(model: &Model, a: &[f64], b: &[f64]) -> f64 {
-    dot(a, &mass_times(model, b))
+    model
+        .bodies
+        .iter()
+        .enumerate()
+        .map(|(i, body)| {
+            let mut mb = [0.0; 6];
+            body_times(body, &b[6 * i..6 * i + 6], &mut mb);
+            dot(&a[6 * i..6 * i + 6], &mb)
+        })
+        .sum()
 }
 
 /// `M v` with the block-diagonal body mass matrices `[m I, 0; 0, J]`
@@ -282,14 +292,18 @@ pub(crate) fn quad(model: &Model, a: &[f64], b: &[f64]) -> f64 {
 pub(crate) fn mass_times(model: &Model, v: &[f64]) -> Vec<f64> {
     let mut out = vec![0.0; v.len()];
     for (i, body) in model.bodies.iter().enumerate() {
-        let (q, mq) = (&v[6 * i..6 * i + 6], &mut out[6 * i..6 * i + 6]);
-        for k in 0..3 {
-            mq[k] = body.mass_kg * q[k];
-        }
-        let jr = body.inertia * Vector3::new(q[3], q[4], q[5]);
-        mq[3..].copy_from_slice(jr.as_slice());
+        body_times(body, &v[6 * i..6 * i + 6], &mut out[6 * i..6 * i + 6]);
     }
     out
+}
+
+/// One body's `[m u; J r]` for its six coordinates `q`.
+fn body_times(body: &Body, q: &[f64], mq: &mut [f64]) {
+    for k in 0..3 {
+        mq[k] = body.mass_kg * q[k];
+    }
+    let jr = body.inertia * Vector3::new(q[3], q[4], q[5]);
+    mq[3..].copy_from_slice(jr.as_slice());
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {

@@ -8,11 +8,13 @@
 //! cargo run --release --example large_models -- bench 40 25 models/optical_bench_lattice.json
 //! cargo run --release --example large_models -- matrices MODEL.json target/sparse-matrices
 //! cargo run --release --example large_models -- warm 20 10
+//! cargo run --release --example large_models -- solves MODEL.json [COLUMNS]
 //! ```
 //! `sensor` is the lattice with a 50 g sensor on a soft mount on its first
 //! tile: six local modes (5 and 16 Hz) far below the lattice's (37 Hz).
 //! `warm` times re-solves of the lowest 20 modes of an `NX × NY` lattice
 //! after one-connection edits (a slider's steps), cold against warm.
+//! `solves` times the shift-invert operator's block solves alone.
 //! `matrices` also prints modescope's kernel time (assembly, factorisation,
 //! lowest 20 modes) so that both appear in one run.
 
@@ -52,14 +54,50 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let loaded = modescope::model::load(Path::new(&args[1]))?;
             export(&loaded.model, Path::new(&args[2]))?;
         }
+        Some("solves") if (2..=3).contains(&args.len()) => {
+            let loaded = modescope::model::load(Path::new(&args[1]))?;
+            let widths = match args.get(2) {
+                Some(w) => vec![w.parse()?],
+                None => vec![1, 4, 6, 8, 12, 16],
+            };
+            block_solves(&loaded.model, &widths)?;
+        }
         Some("warm") if args.len() == 3 => {
             let (nx, ny): (usize, usize) = (args[1].parse()?, args[2].parse()?);
             warm_resolves(nx, ny)?;
         }
         _ => {
-            eprintln!("usage: large_models lattice NX NY OUT.json | sensor NX NY OUT.json | bench NX NY OUT.json | mirror OUT.json | matrices MODEL.json DIR | warm NX NY");
+            eprintln!("usage: large_models lattice NX NY OUT.json | sensor NX NY OUT.json | bench NX NY OUT.json | mirror OUT.json | matrices MODEL.json DIR | warm NX NY | solves MODEL.json [COLUMNS]");
             std::process::exit(2);
         }
+    }
+    Ok(())
+}
+
+/// Times the shift-invert operator's block solves on `model`'s pencil
+/// factored at σ = 0 (a grounded model's `LLᵀ`): the median and the
+/// fastest of 25 solves of each width (1 to 16 columns unless given), in
+/// ms, and the median per column.
+fn block_solves(model: &Model, widths: &[usize]) -> Result<(), Box<dyn std::error::Error>> {
+    let sys = assemble_sparse(model).map_err(|e| format!("{e:?}"))?;
+    let factor = modescope::solve::partial::kernel_factor(&sys, 0.0)?;
+    let n = sys.dof();
+    for &cols in widths {
+        let rhs = faer::Mat::<f64>::from_fn(n, cols, |i, j| ((i * 7 + j * 13) % 17) as f64 - 8.0);
+        let mut times = Vec::new();
+        for _ in 0..25 {
+            let mut x = rhs.clone();
+            let t = Instant::now();
+            factor.solve_in_place(x.as_mut())?;
+            times.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+        times.sort_by(f64::total_cmp);
+        let median = times[times.len() / 2];
+        println!(
+            "{cols:2} columns: median {median:7.2} ms, fastest {:7.2} ms, {:6.2} ms a column",
+            times[0],
+            median / cols as f64
+        );
     }
     Ok(())
 }

@@ -12,10 +12,14 @@
 //! side, so the scatter into a supernode's pattern touches contiguous
 //! values) and each panel is streamed once, four of its columns at a
 //! time, with the block's width a compile-time constant so that the
-//! inner products unroll, compiled for AVX2 where the processor has it
-//! (pulp's dispatch, as faer's own kernels). Each entry is the same
-//! sum of the same products as in the library's solve, in another order:
-//! the two agree to rounding. On the 10 000-tile lattice a 6-column solve
+//! inner products unroll, compiled for AVX2 and FMA where the processor
+//! has them (pulp's dispatch, as faer's own kernels; every product is
+//! added by a fused multiply-add, so the compiler need not keep products
+//! and sums apart). The diagonal block is solved four columns at a time
+//! too: each group's own triangle, then the group against the rows below
+//! it, so a row of the block is loaded and stored once per group, not
+//! once per column. Each entry is the same sum of the same products as
+//! in the library's solve, in another order: the two agree to rounding. On the 10 000-tile lattice a 6-column solve
 //! (two halves side by side) took 34–36 ms against the library's 42–45.
 //! Two threads now share one solve by subtrees of the elimination tree
 //! ([`TreeSplit`]), each reading its part of the factor once.
@@ -152,18 +156,45 @@ impl Supernodal<'_> {
     fn forward_at<const K: usize>(&self, s: usize, x: &mut [[f64; K]], tmp: &mut Vec<[f64; K]>) {
         let p = self.panel(s);
         let top = &mut x[p.begin..p.begin + p.size];
-        for j in 0..p.size {
-            let col = p.column(j);
-            if !self.unit {
-                let d = col[j];
-                top[j].iter_mut().for_each(|v| *v /= d);
-            }
-            let xj = top[j];
-            for (row, l) in top[j + 1..].iter_mut().zip(&col[j + 1..p.size]) {
-                for c in 0..K {
-                    row[c] -= l * xj[c];
+        // The diagonal block four columns at a time: each group's own
+        // triangle, then its product with the rows below it in the block
+        // (each row loaded and stored once per group, not once a column).
+        let mut j = 0;
+        while j < p.size {
+            let end = (j + 4).min(p.size);
+            for q in j..end {
+                let col = p.column(q);
+                if !self.unit {
+                    let d = col[q];
+                    top[q].iter_mut().for_each(|v| *v /= d);
+                }
+                let xq = top[q];
+                for (row, l) in top[q + 1..end].iter_mut().zip(&col[q + 1..end]) {
+                    for c in 0..K {
+                        row[c] -= l * xq[c];
+                    }
                 }
             }
+            if end - j == 4 {
+                let (done, below) = top.split_at_mut(end);
+                let cols: [&[f64]; 4] = std::array::from_fn(|q| &p.column(j + q)[end..p.size]);
+                subtract_times4(
+                    cols,
+                    [done[j], done[j + 1], done[j + 2], done[j + 3]],
+                    below,
+                );
+            } else {
+                for q in j..end {
+                    let xq = top[q];
+                    let col = &p.column(q)[end..p.size];
+                    for (row, l) in top[end..].iter_mut().zip(col) {
+                        for c in 0..K {
+                            row[c] -= l * xq[c];
+                        }
+                    }
+                }
+            }
+            j = end;
         }
         tmp.clear();
         tmp.resize(p.pattern.len(), [0.0; K]);
@@ -190,21 +221,52 @@ impl Supernodal<'_> {
         tmp.extend(p.pattern.iter().map(|&r| x[r]));
         let top = &mut x[p.begin..p.begin + p.size];
         p.transpose_times_below(tmp, top);
-        for j in (0..p.size).rev() {
-            let col = p.column(j);
-            let mut acc = [0.0; K];
-            for (row, l) in top[j + 1..].iter().zip(&col[j + 1..p.size]) {
-                for c in 0..K {
-                    acc[c] += l * row[c];
+        // The diagonal block four columns at a time from the last: each
+        // group less its products with the finished rows below it, then
+        // its own triangle.
+        let mut end = p.size;
+        while end > 0 {
+            let j = end.saturating_sub(4);
+            if end - j == 4 {
+                let (group, below) = top.split_at_mut(end);
+                let cols: [&[f64]; 4] = std::array::from_fn(|q| &p.column(j + q)[end..p.size]);
+                let acc = transpose_times4(cols, below);
+                for (q, a) in acc.iter().enumerate() {
+                    for c in 0..K {
+                        group[j + q][c] -= a[c];
+                    }
+                }
+            } else {
+                for q in j..end {
+                    let col = &p.column(q)[end..p.size];
+                    let mut acc = [0.0; K];
+                    for (row, l) in top[end..].iter().zip(col) {
+                        for c in 0..K {
+                            acc[c] += l * row[c];
+                        }
+                    }
+                    for c in 0..K {
+                        top[q][c] -= acc[c];
+                    }
                 }
             }
-            for c in 0..K {
-                top[j][c] -= acc[c];
+            for q in (j..end).rev() {
+                let col = p.column(q);
+                let mut acc = [0.0; K];
+                for (row, l) in top[q + 1..end].iter().zip(&col[q + 1..end]) {
+                    for c in 0..K {
+                        acc[c] += l * row[c];
+                    }
+                }
+                for c in 0..K {
+                    top[q][c] -= acc[c];
+                }
+                if !self.unit {
+                    let d = col[q];
+                    top[q].iter_mut().for_each(|v| *v /= d);
+                }
             }
-            if !self.unit {
-                let d = col[j];
-                top[j].iter_mut().for_each(|v| *v /= d);
-            }
+            end = j;
         }
     }
 
@@ -322,7 +384,10 @@ impl Panel<'_> {
             let (x0, x1, x2, x3) = (top[j], top[j + 1], top[j + 2], top[j + 3]);
             for ((((t, a0), a1), a2), a3) in tmp.iter_mut().zip(c0).zip(c1).zip(c2).zip(c3) {
                 for c in 0..K {
-                    t[c] += a0 * x0[c] + a1 * x1[c] + a2 * x2[c] + a3 * x3[c];
+                    t[c] = a3.mul_add(
+                        x3[c],
+                        a2.mul_add(x2[c], a1.mul_add(x1[c], a0.mul_add(x0[c], t[c]))),
+                    );
                 }
             }
             j += 4;
@@ -331,7 +396,7 @@ impl Panel<'_> {
             let x0 = top[j];
             for (t, a0) in tmp.iter_mut().zip(self.lower(j)) {
                 for c in 0..K {
-                    t[c] += a0 * x0[c];
+                    t[c] = a0.mul_add(x0[c], t[c]);
                 }
             }
             j += 1;
@@ -347,10 +412,10 @@ impl Panel<'_> {
             let mut acc = [[0.0; K]; 4];
             for ((((t, a0), a1), a2), a3) in tmp.iter().zip(c0).zip(c1).zip(c2).zip(c3) {
                 for c in 0..K {
-                    acc[0][c] += a0 * t[c];
-                    acc[1][c] += a1 * t[c];
-                    acc[2][c] += a2 * t[c];
-                    acc[3][c] += a3 * t[c];
+                    acc[0][c] = a0.mul_add(t[c], acc[0][c]);
+                    acc[1][c] = a1.mul_add(t[c], acc[1][c]);
+                    acc[2][c] = a2.mul_add(t[c], acc[2][c]);
+                    acc[3][c] = a3.mul_add(t[c], acc[3][c]);
                 }
             }
             for (q, a) in acc.iter().enumerate() {
@@ -364,7 +429,7 @@ impl Panel<'_> {
             let mut acc = [0.0; K];
             for (t, a0) in tmp.iter().zip(self.lower(j)) {
                 for c in 0..K {
-                    acc[c] += a0 * t[c];
+                    acc[c] = a0.mul_add(t[c], acc[c]);
                 }
             }
             for c in 0..K {
@@ -373,4 +438,38 @@ impl Panel<'_> {
             j += 1;
         }
     }
+}
+
+/// `rows −= [c₀ c₁ c₂ c₃] · [x₀ x₁ x₂ x₃]ᵀ`: four columns of a panel (each
+/// as long as `rows`) times their four finished rows, each row of
+/// `rows` loaded and stored once.
+#[inline(always)]
+fn subtract_times4<const K: usize>(cols: [&[f64]; 4], x: [[f64; K]; 4], rows: &mut [[f64; K]]) {
+    let [c0, c1, c2, c3] = cols;
+    let [x0, x1, x2, x3] = x;
+    for ((((t, a0), a1), a2), a3) in rows.iter_mut().zip(c0).zip(c1).zip(c2).zip(c3) {
+        for c in 0..K {
+            t[c] = (-a3).mul_add(
+                x3[c],
+                (-a2).mul_add(x2[c], (-a1).mul_add(x1[c], (-a0).mul_add(x0[c], t[c]))),
+            );
+        }
+    }
+}
+
+/// `[c₀ c₁ c₂ c₃]ᵀ · rows`: four columns of a panel (each as long as
+/// `rows`) against the finished rows they multiply, each row read once.
+#[inline(always)]
+fn transpose_times4<const K: usize>(cols: [&[f64]; 4], rows: &[[f64; K]]) -> [[f64; K]; 4] {
+    let [c0, c1, c2, c3] = cols;
+    let mut acc = [[0.0; K]; 4];
+    for ((((t, a0), a1), a2), a3) in rows.iter().zip(c0).zip(c1).zip(c2).zip(c3) {
+        for c in 0..K {
+            acc[0][c] = a0.mul_add(t[c], acc[0][c]);
+            acc[1][c] = a1.mul_add(t[c], acc[1][c]);
+            acc[2][c] = a2.mul_add(t[c], acc[2][c]);
+            acc[3][c] = a3.mul_add(t[c], acc[3][c]);
+        }
+    }
+    acc
 }

@@ -69,8 +69,8 @@ pub const RESIDUAL_TOLERANCE: f64 = 1e-10;
 /// tolerance itself came two or three blocks later than needed.
 const FIRST_SCREEN: f64 = 100.0 * RESIDUAL_TOLERANCE;
 
-/// Thick restarts before giving up (the caller's Sturm check then looks
-/// for what is missing).
+/// Cycles (spaces of one span, then restarts: [`Sizes::budget`]) before
+/// giving up (the caller's Sturm check then looks for what is missing).
 pub const MAX_CYCLES: usize = 40;
 
 /// Finds `wanted` eigenpairs M-orthogonal to `deflated` (which must be
@@ -93,7 +93,8 @@ pub fn lowest_pairs(
 /// start work that needs the converged values early from it.
 pub type Watch<'w> = &'w mut dyn FnMut(&[f64], f64);
 
-/// As [`lowest_pairs`], with at most `max_cycles` full spaces, showing
+/// As [`lowest_pairs`], with at most `max_cycles` cycles' worth of block
+/// solves ([`Sizes::budget`]), showing
 /// `watch` each Rayleigh–Ritz step.
 pub fn lowest_pairs_watched(
     p: &LanczosProblem<'_>,
@@ -126,13 +127,25 @@ pub fn probe(
 }
 
 /// Sizes of the space for `need` wanted pairs: the block width, the
-/// Ritz vectors kept at a restart and the largest space.
+/// Ritz vectors kept at a restart, the columns one cycle stands for and
+/// the largest space.
 #[derive(Debug, Clone, Copy)]
 struct Sizes {
     block: usize,
     keep: usize,
+    /// The columns of a first space; each later cycle `span − keep` more.
+    /// A build's limit is counted in these cycles, whatever the space holds.
+    span: usize,
     max_dim: usize,
 }
+
+/// Columns the space may hold beyond one cycle's span. Measured on the
+/// 10 000-tile lattice (20 modes, blocks of six, eight interleaved runs):
+/// a space of 140 columns converges without a restart in 19 block solves,
+/// in a Krylov phase of 814 ms (median) against 941 ms for a space of 80
+/// (20 solves, two restarts and a certification that failed), 852 ms for
+/// 100; the kept space costs 57 MB more.
+const BEYOND_SPAN: usize = 60;
 
 impl Sizes {
     fn new(need: usize, start: usize, room: usize) -> Sizes {
@@ -146,16 +159,27 @@ impl Sizes {
         let keep = (2 * need).max(need + 4).min(room);
         // Room for the kept vectors, a whole pending block (the residual
         // of the kept ones lies in it) and a few more blocks.
-        let max_dim = (keep + block + 3 * block.min(12)).max(need + 60).min(room);
+        let span = (keep + block + 3 * block.min(12)).max(need + 60).min(room);
         Sizes {
             block,
-            keep: keep.min(max_dim.saturating_sub(block)),
-            max_dim,
+            keep: keep.min(span.saturating_sub(block)),
+            span,
+            max_dim: (span + BEYOND_SPAN).min(room),
         }
+    }
+
+    /// The columns a build of `cycles` cycles may append: a first space's
+    /// span, then what each restart of a space of that span adds.
+    fn budget(&self, cycles: usize) -> usize {
+        let per_restart = self.span.saturating_sub(self.keep).max(self.block).max(1);
+        self.span + cycles.saturating_sub(1) * per_restart
     }
 }
 
-/// The thick-restarted build: at most `max_cycles` full spaces. Returns
+/// The thick-restarted build: at most `max_cycles` cycles' worth of
+/// columns ([`Sizes::budget`]: a space larger than one cycle's span holds
+/// what would otherwise have been restarted, and a probe of one cycle
+/// builds no more than it did). Returns
 /// the `need` Ritz pairs of the last space, certified, converged or not.
 fn cycles(
     p: &LanczosProblem<'_>,
@@ -183,13 +207,15 @@ fn cycles(
     // it missed by (or rounding in the kept images after many restarts
     // keeps the estimates from telling).
     let mut screen = FIRST_SCREEN;
-    let mut cycle = 0;
+    let budget = sizes.budget(max_cycles);
+    let mut built = 0;
     let mut retried = false;
     let mut since_check = 0;
     let mut trust_estimates = true;
     loop {
         let offered = pending.cols();
         let added = space.append(&pending)?;
+        built += added;
         // A pending block cut short by the space's size (not by its rank)
         // leaves residual directions outside the space: from then on the
         // estimates can be low, so every check certifies.
@@ -213,10 +239,11 @@ fn cycles(
         pending.project_known(p, &locked, &space, Some(coupling));
         let exhausted = space.len >= room;
         let full = space.len + pending.cols() > sizes.max_dim;
+        let spent = built + pending.cols() > budget;
         // Rayleigh–Ritz after every few columns: a narrow block (the
         // rank-one residual of a one-spring edit) grows a column at a time.
         since_check += added;
-        if !(exhausted || full || since_check >= 4) {
+        if !(exhausted || full || spent || since_check >= 4) {
             continue;
         }
         since_check = 0;
@@ -235,11 +262,10 @@ fn cycles(
             let worst = pairs.iter().map(|q| q.residual).fold(0.0, f64::max);
             screen *= (0.5 * RESIDUAL_TOLERANCE / worst).clamp(1e-4, 0.5);
         }
+        if spent {
+            return Ok(space.certified_ritz_from(p, &ritz, need));
+        }
         if full {
-            cycle += 1;
-            if cycle >= max_cycles {
-                return Ok(space.certified_ritz_from(p, &ritz, need));
-            }
             space.compress(&ritz, sizes.keep);
         }
     }
@@ -721,4 +747,24 @@ fn random(state: &mut u64) -> f64 {
     *state ^= *state >> 7;
     *state ^= *state << 17;
     (*state >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_space_holds_more_than_a_cycle_and_the_budget_counts_cycles_of_one_span() {
+        // 20 modes from the six rigid motions of a large model.
+        let s = Sizes::new(20, 6, 60_000);
+        assert_eq!((s.block, s.keep, s.span, s.max_dim), (6, 40, 80, 140));
+        // A probe (one cycle) builds no more than one span; each restart of
+        // a span adds what lies beyond the kept vectors.
+        assert_eq!(s.budget(1), 80);
+        assert_eq!(s.budget(3), 80 + 2 * 40);
+        // A small model: the space is the whole room, never more.
+        let small = Sizes::new(20, 0, 90);
+        assert!(small.max_dim <= 90 && small.span <= small.max_dim);
+        assert!(small.keep + small.block <= small.span);
+    }
 }

@@ -508,6 +508,8 @@ struct Space {
     mv: Mat<f64>,
     t: Mat<f64>,
     len: usize,
+    /// The most columns the space may hold.
+    max_dim: usize,
     /// The first column of the newest block.
     newest: usize,
     /// The first row of `T` the newest block's images couple to.
@@ -535,12 +537,16 @@ struct Ritz {
 }
 
 impl Space {
+    /// Room for `max_dim` columns of `n` coordinates, reserved but not
+    /// yet written: a space that converges early never touches the rest
+    /// (140 columns of the 10 000-tile lattice are 134 MB with `M V`).
     fn new(n: usize, max_dim: usize) -> Space {
         Space {
-            v: Mat::zeros(n, max_dim),
-            mv: Mat::zeros(n, max_dim),
+            v: Mat::with_capacity(n, max_dim),
+            mv: Mat::with_capacity(n, max_dim),
             t: Mat::zeros(max_dim, max_dim),
             len: 0,
+            max_dim,
             newest: 0,
             coupled_from: 0,
             blocks: 0,
@@ -550,9 +556,15 @@ impl Space {
     /// Appends the pending block, `M`-orthonormalised among itself (it is
     /// off the space already); returns how many columns joined.
     fn append(&mut self, pending: &Pending) -> Result<usize, SolveError> {
-        let room = self.v.ncols() - self.len;
+        let room = self.max_dim - self.len;
         let (q, mq) = pending.orthonormal(room)?;
         let (first, added) = (self.len, q.ncols());
+        let n = q.nrows();
+        for m in [&mut self.v, &mut self.mv] {
+            if m.ncols() < first + added {
+                m.resize_with(n, first + added, |_, _| 0.0);
+            }
+        }
         self.coupled_from = if pending.from_images && self.blocks > 0 {
             self.newest
         } else {

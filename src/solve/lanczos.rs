@@ -69,6 +69,10 @@ pub const RESIDUAL_TOLERANCE: f64 = 1e-10;
 /// tolerance itself came two or three blocks later than needed.
 const FIRST_SCREEN: f64 = 100.0 * RESIDUAL_TOLERANCE;
 
+/// Entries of the Ritz vectors (coordinates × pairs) from which their
+/// certification is shared between threads.
+const CERTIFY_SHARED_FROM: usize = 1 << 20;
+
 /// Cycles (spaces of one span, then restarts: [`Sizes::budget`]) before
 /// giving up (the caller's Sturm check then looks for what is missing).
 pub const MAX_CYCLES: usize = 40;
@@ -646,9 +650,16 @@ impl Space {
             ritz.z.get(.., 0..take),
             1.0,
         );
-        (0..take)
-            .map(|c| certify(p, phi.col_as_slice(c).to_vec()))
-            .collect()
+        let one = |c: usize| certify(p, phi.col_as_slice(c).to_vec());
+        // Each pair's products with K and M are its own: a large space's
+        // pairs are certified on every core (20 pairs of the 10 000-tile
+        // lattice: 50–60 ms on one).
+        if phi.nrows() * take >= CERTIFY_SHARED_FROM {
+            use rayon::prelude::*;
+            (0..take).into_par_iter().map(one).collect()
+        } else {
+            (0..take).map(one).collect()
+        }
     }
 
     fn certified_ritz(

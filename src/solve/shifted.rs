@@ -16,7 +16,7 @@ use faer::sparse::linalg::cholesky::{
     SymbolicCholeskyRaw, SymmetricOrdering,
 };
 use faer::sparse::linalg::SupernodalThreshold;
-use faer::sparse::{SparseColMat, SparseColMatRef, SymbolicSparseColMat};
+use faer::sparse::{SparseColMat, SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Side};
 
 use super::ordering::grouped_amd;
@@ -189,14 +189,10 @@ impl Pencil {
             .collect()
     }
 
-    fn symbolic_pattern(&self) -> SymbolicSparseColMat<usize> {
-        SymbolicSparseColMat::new_checked(
-            self.n,
-            self.n,
-            self.col_ptr.clone(),
-            None,
-            self.row_idx.clone(),
-        )
+    /// The pattern as a view (each factorisation reads it; a copy would
+    /// be tens of MB of a large model's memory written for nothing).
+    fn symbolic_pattern(&self) -> SymbolicSparseColMatRef<'_, usize> {
+        SymbolicSparseColMatRef::new_checked(self.n, self.n, &self.col_ptr, None, &self.row_idx)
     }
 
     /// Fill-reducing ordering and supernodes of the pattern (supernodal
@@ -212,14 +208,14 @@ impl Pencil {
         let grouped = self
             .groups
             .as_ref()
-            .and_then(|(of, count)| grouped_amd(pattern.as_ref(), of, *count));
+            .and_then(|(of, count)| grouped_amd(pattern, of, *count));
         let ordering = match &grouped {
             Some((forward, inverse)) => {
                 SymmetricOrdering::Custom(PermRef::new_checked(forward, inverse, self.n))
             }
             None => SymmetricOrdering::Amd,
         };
-        factorize_symbolic_cholesky(pattern.as_ref(), Side::Lower, ordering, params)
+        factorize_symbolic_cholesky(pattern, Side::Lower, ordering, params)
             .map(Arc::new)
             .map_err(|_| SolveError::Eigen)
     }
@@ -234,7 +230,7 @@ impl Pencil {
         let par = factor_parallelism(symbolic);
         let pattern = self.symbolic_pattern();
         let values = self.shifted(sigma);
-        let a = SparseColMatRef::new(pattern.as_ref(), &values);
+        let a = SparseColMatRef::new(pattern, &values);
         let mut l = vec![0.0; symbolic.len_val()];
         let mut buf = MemBuffer::try_new(
             symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
@@ -311,7 +307,7 @@ impl Pencil {
     ) -> Option<Vec<f64>> {
         let pattern = self.symbolic_pattern();
         let values = self.shifted(shift);
-        let a = SparseColMatRef::new(pattern.as_ref(), &values);
+        let a = SparseColMatRef::new(pattern, &values);
         let mut l = vec![0.0; symbolic.len_val()];
         let mut buf = MemBuffer::try_new(
             symbolic.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()),

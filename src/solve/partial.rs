@@ -195,9 +195,17 @@ fn sparse_selected(
         (Some(p), Some(s)) if p.same_pattern(&pencil) => Some(Arc::clone(s)),
         _ => None,
     };
-    let symbolic = match reuse {
-        Some(s) => s,
-        None => pencil.analyse()?,
+    // A cold solve of a grounded model guesses its first shift from the
+    // rigid motions on the mounts: found on the other core while the
+    // pattern is analysed, which is serial.
+    let cold_grounded = !sys.floating && warm.vectors.is_empty();
+    let (symbolic, early_guess) = match reuse {
+        Some(s) => (s, None),
+        None if cold_grounded && !matches!(selection, Selection::Band { .. }) => {
+            let (symbolic, guess) = rayon::join(|| pencil.analyse(), || rigid_guess(model, sys));
+            (symbolic?, Some(guess))
+        }
+        None => (pencil.analyse()?, None),
     };
     let lambda_scale = diagonal_ratio_max(sys);
     let f_max_estimate = frequency_from_eigenvalue(lambda_scale);
@@ -282,6 +290,7 @@ fn sparse_selected(
             lambda_scale,
             lambda_max,
             wanted,
+            early_guess: std::cell::RefCell::new(early_guess),
         };
         let found = one.solve(warm)?;
         (found.pairs, found.checked_below, found.shift, 0)
@@ -364,6 +373,9 @@ struct OneSpace<'a> {
     lambda_max: Option<f64>,
     /// How many modes are wanted, rigid ones included.
     wanted: usize,
+    /// The rigid motions' guess, when it was found beside the analysis
+    /// (taken by the first operator that asks).
+    early_guess: std::cell::RefCell<Option<RigidGuess>>,
 }
 
 /// What one space found: the lowest pairs (the rigid ones heading them),
@@ -508,7 +520,13 @@ impl OneSpace<'_> {
         // Rayleigh–Ritz value of the whole model's rigid motions on its mounts.
         let cold = rigid.is_empty() && warm_start.is_empty();
         let above = match cold && wanted > 0 {
-            true => match guessed_shift(model, sys, pencil, symbolic) {
+            true => match guessed_shift_from(
+                self.early_guess
+                    .take()
+                    .unwrap_or_else(|| rigid_guess(model, sys)),
+                pencil,
+                symbolic,
+            ) {
                 Guess::Near((factor, start, s)) => {
                     return Ok(Operator {
                         factor,
@@ -910,7 +928,17 @@ fn guessed_shift(
     pencil: &Pencil,
     symbolic: &Arc<SymbolicCholesky<usize>>,
 ) -> Guess {
-    let Some((basis, u)) = rigid_guess(model, sys) else {
+    guessed_shift_from(rigid_guess(model, sys), pencil, symbolic)
+}
+
+/// [`guessed_shift`] from the rigid motions and their Rayleigh–Ritz value
+/// already found ([`rigid_guess`]).
+fn guessed_shift_from(
+    guess: RigidGuess,
+    pencil: &Pencil,
+    symbolic: &Arc<SymbolicCholesky<usize>>,
+) -> Guess {
+    let Some((basis, u)) = guess else {
         return Guess::Nothing;
     };
     let first = GUESS_FRACTIONS[0] * u;
@@ -944,8 +972,11 @@ impl Guess {
 
 /// The rigid motions of the whole model on the reduced coordinates
 /// (`M`-orthonormal) and the lowest Rayleigh–Ritz value of the pencil on
-/// them, rad²/s² (an upper bound of `λ₁`).
-fn rigid_guess(model: &Model, sys: &SparseSystem) -> Option<(Vec<Vec<f64>>, f64)> {
+/// them, rad²/s² (an upper bound of `λ₁`); `None` without rigid motions.
+type RigidGuess = Option<(Vec<Vec<f64>>, f64)>;
+
+/// The model's [`RigidGuess`].
+fn rigid_guess(model: &Model, sys: &SparseSystem) -> RigidGuess {
     let basis = rigid_basis(model, sys);
     if basis.is_empty() {
         return None;

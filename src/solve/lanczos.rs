@@ -143,13 +143,20 @@ struct Sizes {
     max_dim: usize,
 }
 
-/// Columns the space may hold beyond one cycle's span. Measured on the
-/// 10 000-tile lattice (20 modes, blocks of six, eight interleaved runs):
-/// a space of 140 columns converges without a restart in 19 block solves,
-/// in a Krylov phase of 814 ms (median) against 941 ms for a space of 80
-/// (20 solves, two restarts and a certification that failed), 852 ms for
-/// 100; the kept space costs 57 MB more.
+/// Columns the space of a large model may hold beyond one cycle's span.
+/// Measured on the 10 000-tile lattice (20 modes, blocks of six, eight
+/// interleaved runs): a space of 140 columns converges without a restart
+/// in 19 block solves, in a Krylov phase of 814 ms (median) against
+/// 941 ms for a space of 80 (20 solves, two restarts and a certification
+/// that failed), 852 ms for 100; the kept space costs 57 MB more.
 const BEYOND_SPAN: usize = 60;
+
+/// Coordinates from which a space holds more than one span. Each
+/// Rayleigh–Ritz step is a dense eigenproblem of the space's order: at
+/// 140 columns it costs more than a small model's restart (the 200-tile
+/// lattice took 58 against 51 ms), while a large model's block solves
+/// and restarts dwarf it.
+const BEYOND_SPAN_MIN_DOF: usize = 30_000;
 
 impl Sizes {
     fn new(need: usize, start: usize, room: usize) -> Sizes {
@@ -168,7 +175,10 @@ impl Sizes {
             block,
             keep: keep.min(span.saturating_sub(block)),
             span,
-            max_dim: (span + BEYOND_SPAN).min(room),
+            max_dim: match room >= BEYOND_SPAN_MIN_DOF {
+                true => (span + BEYOND_SPAN).min(room),
+                false => span,
+            },
         }
     }
 
@@ -789,5 +799,9 @@ mod tests {
         let small = Sizes::new(20, 0, 90);
         assert!(small.max_dim <= 90 && small.span <= small.max_dim);
         assert!(small.keep + small.block <= small.span);
+        // A model of thousands of coordinates keeps one span: its
+        // Rayleigh–Ritz steps would cost more than its restarts.
+        let middle = Sizes::new(20, 6, 6_000);
+        assert_eq!((middle.span, middle.max_dim), (80, 80));
     }
 }

@@ -196,9 +196,10 @@ fn sparse_selected(
         _ => None,
     };
     // A cold solve of a grounded model guesses its first shift from the
-    // rigid motions on the mounts: found on the other core while the
-    // pattern is analysed, which is serial.
-    let cold_grounded = !sys.floating && warm.vectors.is_empty();
+    // rigid motions on the mounts: for a large model, found on the other
+    // core while the pattern is analysed, which is serial (a small one's
+    // analysis is too short to pay for waking the pool).
+    let cold_grounded = !sys.floating && warm.vectors.is_empty() && n >= EARLY_COUNT_MIN_DOF;
     let (symbolic, early_guess) = match reuse {
         Some(s) => (s, None),
         None if cold_grounded && !matches!(selection, Selection::Band { .. }) => {

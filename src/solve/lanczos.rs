@@ -73,7 +73,7 @@ const FIRST_SCREEN: f64 = 100.0 * RESIDUAL_TOLERANCE;
 /// certification is shared between threads.
 const CERTIFY_SHARED_FROM: usize = 1 << 20;
 
-/// Cycles (spaces of one span, then restarts: [`Sizes::budget`]) before
+/// Cycles (spaces of one span, then restarts of one span each) before
 /// giving up (the caller's Sturm check then looks for what is missing).
 pub const MAX_CYCLES: usize = 40;
 
@@ -98,7 +98,7 @@ pub fn lowest_pairs(
 pub type Watch<'w> = &'w mut dyn FnMut(&[f64], f64);
 
 /// As [`lowest_pairs`], with at most `max_cycles` cycles' worth of block
-/// solves ([`Sizes::budget`]), showing
+/// solves (a first space of one span, then restarts of one span), showing
 /// `watch` each Rayleigh–Ritz step.
 pub fn lowest_pairs_watched(
     p: &LanczosProblem<'_>,

@@ -522,8 +522,6 @@ struct Space {
     mv: Mat<f64>,
     t: Mat<f64>,
     len: usize,
-    /// The most columns the space may hold.
-    max_dim: usize,
     /// The first column of the newest block.
     newest: usize,
     /// The first row of `T` the newest block's images couple to.
@@ -560,7 +558,6 @@ impl Space {
             mv: Mat::with_capacity(n, max_dim),
             t: Mat::zeros(max_dim, max_dim),
             len: 0,
-            max_dim,
             newest: 0,
             coupled_from: 0,
             blocks: 0,
@@ -570,7 +567,8 @@ impl Space {
     /// Appends the pending block, `M`-orthonormalised among itself (it is
     /// off the space already); returns how many columns joined.
     fn append(&mut self, pending: &Pending) -> Result<usize, SolveError> {
-        let room = self.max_dim - self.len;
+        // `T` is square on the most columns the space may hold.
+        let room = self.t.nrows() - self.len;
         let (q, mq) = pending.orthonormal(room)?;
         let (first, added) = (self.len, q.ncols());
         let n = q.nrows();

@@ -186,22 +186,17 @@ impl Supernodal<'_> {
             } else {
                 for q in j..end {
                     let xq = top[q];
-                    let col = &p.column(q)[end..p.size];
-                    for (row, l) in top[end..].iter_mut().zip(col) {
-                        for c in 0..K {
-                            row[c] -= l * xq[c];
-                        }
-                    }
+                    subtract_times1(&p.column(q)[end..p.size], xq, &mut top[end..]);
                 }
             }
             j = end;
         }
         tmp.clear();
         tmp.resize(p.pattern.len(), [0.0; K]);
-        p.times_top(top, tmp);
+        p.subtract_times_top(top, tmp);
         for (t, &r) in tmp.iter().zip(p.pattern) {
             for c in 0..K {
-                x[r][c] -= t[c];
+                x[r][c] += t[c];
             }
         }
         if self.unit {
@@ -238,13 +233,7 @@ impl Supernodal<'_> {
                 }
             } else {
                 for q in j..end {
-                    let col = &p.column(q)[end..p.size];
-                    let mut acc = [0.0; K];
-                    for (row, l) in top[end..].iter().zip(col) {
-                        for c in 0..K {
-                            acc[c] += l * row[c];
-                        }
-                    }
+                    let acc = transpose_times1(&p.column(q)[end..p.size], &top[end..]);
                     for c in 0..K {
                         top[q][c] -= acc[c];
                     }
@@ -374,31 +363,18 @@ impl Panel<'_> {
         std::array::from_fn(|q| self.lower(j + q))
     }
 
-    /// `tmp += L_bot · top`, four panel columns per sweep (each `tmp` row is
+    /// `tmp −= L_bot · top`, four panel columns per sweep (each `tmp` row is
     /// loaded and stored once per four columns, the panel read once).
     #[inline(always)]
-    fn times_top<const K: usize>(&self, top: &[[f64; K]], tmp: &mut [[f64; K]]) {
+    fn subtract_times_top<const K: usize>(&self, top: &[[f64; K]], tmp: &mut [[f64; K]]) {
         let mut j = 0;
         while j + 4 <= self.size {
-            let [c0, c1, c2, c3] = self.lower4(j);
-            let (x0, x1, x2, x3) = (top[j], top[j + 1], top[j + 2], top[j + 3]);
-            for ((((t, a0), a1), a2), a3) in tmp.iter_mut().zip(c0).zip(c1).zip(c2).zip(c3) {
-                for c in 0..K {
-                    t[c] = a3.mul_add(
-                        x3[c],
-                        a2.mul_add(x2[c], a1.mul_add(x1[c], a0.mul_add(x0[c], t[c]))),
-                    );
-                }
-            }
+            let x = [top[j], top[j + 1], top[j + 2], top[j + 3]];
+            subtract_times4(self.lower4(j), x, tmp);
             j += 4;
         }
         while j < self.size {
-            let x0 = top[j];
-            for (t, a0) in tmp.iter_mut().zip(self.lower(j)) {
-                for c in 0..K {
-                    t[c] = a0.mul_add(x0[c], t[c]);
-                }
-            }
+            subtract_times1(self.lower(j), top[j], tmp);
             j += 1;
         }
     }
@@ -408,16 +384,7 @@ impl Panel<'_> {
     fn transpose_times_below<const K: usize>(&self, tmp: &[[f64; K]], top: &mut [[f64; K]]) {
         let mut j = 0;
         while j + 4 <= self.size {
-            let [c0, c1, c2, c3] = self.lower4(j);
-            let mut acc = [[0.0; K]; 4];
-            for ((((t, a0), a1), a2), a3) in tmp.iter().zip(c0).zip(c1).zip(c2).zip(c3) {
-                for c in 0..K {
-                    acc[0][c] = a0.mul_add(t[c], acc[0][c]);
-                    acc[1][c] = a1.mul_add(t[c], acc[1][c]);
-                    acc[2][c] = a2.mul_add(t[c], acc[2][c]);
-                    acc[3][c] = a3.mul_add(t[c], acc[3][c]);
-                }
-            }
+            let acc = transpose_times4(self.lower4(j), tmp);
             for (q, a) in acc.iter().enumerate() {
                 for c in 0..K {
                     top[j + q][c] -= a[c];
@@ -426,12 +393,7 @@ impl Panel<'_> {
             j += 4;
         }
         while j < self.size {
-            let mut acc = [0.0; K];
-            for (t, a0) in tmp.iter().zip(self.lower(j)) {
-                for c in 0..K {
-                    acc[c] = a0.mul_add(t[c], acc[c]);
-                }
-            }
+            let acc = transpose_times1(self.lower(j), tmp);
             for c in 0..K {
                 top[j][c] -= acc[c];
             }
@@ -469,6 +431,30 @@ fn transpose_times4<const K: usize>(cols: [&[f64]; 4], rows: &[[f64; K]]) -> [[f
             acc[1][c] = a1.mul_add(t[c], acc[1][c]);
             acc[2][c] = a2.mul_add(t[c], acc[2][c]);
             acc[3][c] = a3.mul_add(t[c], acc[3][c]);
+        }
+    }
+    acc
+}
+
+/// `rows −= c · x`: one column of a panel (as long as `rows`) times its
+/// finished row.
+#[inline(always)]
+fn subtract_times1<const K: usize>(col: &[f64], x: [f64; K], rows: &mut [[f64; K]]) {
+    for (t, a) in rows.iter_mut().zip(col) {
+        for c in 0..K {
+            t[c] = (-a).mul_add(x[c], t[c]);
+        }
+    }
+}
+
+/// `cᵀ · rows`: one column of a panel (as long as `rows`) against the
+/// finished rows it multiplies.
+#[inline(always)]
+fn transpose_times1<const K: usize>(col: &[f64], rows: &[[f64; K]]) -> [f64; K] {
+    let mut acc = [0.0; K];
+    for (t, a) in rows.iter().zip(col) {
+        for c in 0..K {
+            acc[c] = a.mul_add(t[c], acc[c]);
         }
     }
     acc

@@ -9,12 +9,14 @@
 //! cargo run --release --example large_models -- matrices MODEL.json target/sparse-matrices
 //! cargo run --release --example large_models -- warm 20 10
 //! cargo run --release --example large_models -- solves MODEL.json [COLUMNS]
+//! cargo run --release --example large_models -- factor MODEL.json
 //! ```
 //! `sensor` is the lattice with a 50 g sensor on a soft mount on its first
 //! tile: six local modes (5 and 16 Hz) far below the lattice's (37 Hz).
 //! `warm` times re-solves of the lowest 20 modes of an `NX × NY` lattice
 //! after one-connection edits (a slider's steps), cold against warm.
 //! `solves` times the shift-invert operator's block solves alone.
+//! `factor` times an `LDLᵀ` of the pencil by faer's code and by ours.
 //! `matrices` also prints modescope's kernel time (assembly, factorisation,
 //! lowest 20 modes) so that both appear in one run.
 
@@ -62,12 +64,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             };
             block_solves(&loaded.model, &widths)?;
         }
+        Some("factor") if args.len() == 2 => {
+            let loaded = modescope::model::load(Path::new(&args[1]))?;
+            factorisations(&loaded.model)?;
+        }
         Some("warm") if args.len() == 3 => {
             let (nx, ny): (usize, usize) = (args[1].parse()?, args[2].parse()?);
             warm_resolves(nx, ny)?;
         }
         _ => {
-            eprintln!("usage: large_models lattice NX NY OUT.json | sensor NX NY OUT.json | bench NX NY OUT.json | mirror OUT.json | matrices MODEL.json DIR | warm NX NY | solves MODEL.json [COLUMNS]");
+            eprintln!("usage: large_models lattice NX NY OUT.json | sensor NX NY OUT.json | bench NX NY OUT.json | mirror OUT.json | matrices MODEL.json DIR | warm NX NY | solves MODEL.json [COLUMNS] | factor MODEL.json");
             std::process::exit(2);
         }
     }
@@ -97,6 +103,43 @@ fn block_solves(model: &Model, widths: &[usize]) -> Result<(), Box<dyn std::erro
             "{cols:2} columns: median {median:7.2} ms, fastest {:7.2} ms, {:6.2} ms a column",
             times[0],
             median / cols as f64
+        );
+    }
+    Ok(())
+}
+
+/// Times an `LDLᵀ` of `K − σ M` at σ = 0 by faer's code on one thread, by
+/// ours on one and by ours with the tree's two sides side by side: the
+/// median and fastest of 9 of each, interleaved, in ms, and the largest
+/// difference of ours from faer's values (relative to the largest value).
+fn factorisations(model: &Model) -> Result<(), Box<dyn std::error::Error>> {
+    use modescope::solve::shifted::{LdltCode, Pencil};
+    let sys = assemble_sparse(model).map_err(|e| format!("{e:?}"))?;
+    let pencil = Pencil::of_system(&sys);
+    let symbolic = pencil.analyse()?;
+    let codes = [LdltCode::Faer, LdltCode::Ours, LdltCode::OursSideBySide];
+    let mut times = vec![Vec::new(); codes.len()];
+    let mut values = vec![Vec::new(); codes.len()];
+    for _ in 0..9 {
+        for (i, &code) in codes.iter().enumerate() {
+            let t = Instant::now();
+            let l = pencil.ldlt_by(&symbolic, 0.0, code).ok_or("no factor")?;
+            times[i].push(t.elapsed().as_secs_f64() * 1e3);
+            values[i] = l;
+        }
+    }
+    let scale = values[0].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    for (i, code) in codes.iter().enumerate() {
+        times[i].sort_by(f64::total_cmp);
+        let diff = values[i]
+            .iter()
+            .zip(&values[0])
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        println!(
+            "{code:?}: median {:7.1} ms, fastest {:7.1} ms, largest difference {:.1e}",
+            times[i][times[i].len() / 2],
+            times[i][0],
+            diff / scale
         );
     }
     Ok(())

@@ -441,10 +441,7 @@ impl Pending {
             on_locked += &again_locked;
             on_space += &again_space;
             passes += 1;
-            self.mw = Mat::zeros(self.w.nrows(), b);
-            for j in 0..b {
-                sparse_matvec(p.m, self.w.col_as_slice(j), self.mw.col_as_slice_mut(j));
-            }
+            self.mw = mass_times(p.m, &self.w);
             self.gram = gram(self.w.as_ref(), self.mw.as_ref());
             // Once more where this pass removed more than it left (the
             // column's norm fell below 1/√2 of what it was).
@@ -701,6 +698,33 @@ impl Space {
         self.len = keep;
         self.blocks = 0;
     }
+}
+
+/// A block from this many entries on has its `M` products shared by the
+/// threads, a column each.
+const MASS_SHARED_FROM: usize = 1 << 18;
+
+/// `M w`, column by column (shared between threads for a large block).
+fn mass_times(m: &SparseColMat<usize, f64>, w: &Mat<f64>) -> Mat<f64> {
+    let mut mw = Mat::<f64>::zeros(w.nrows(), w.ncols());
+    let one = |j: usize, y: faer::ColMut<'_, f64>| {
+        if let Some(y) = y.try_as_col_major_mut() {
+            sparse_matvec(m, w.col_as_slice(j), y.as_slice_mut());
+        }
+    };
+    if w.nrows() * w.ncols() >= MASS_SHARED_FROM && rayon::current_num_threads() > 1 {
+        use rayon::prelude::*;
+        mw.as_mut()
+            .par_col_iter_mut()
+            .enumerate()
+            .for_each(|(j, y)| one(j, y));
+    } else {
+        mw.as_mut()
+            .col_iter_mut()
+            .enumerate()
+            .for_each(|(j, y)| one(j, y));
+    }
+    mw
 }
 
 /// `wᵀ (M w)`, symmetrised.

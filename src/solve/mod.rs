@@ -15,6 +15,7 @@ pub mod shifted;
 mod slicing;
 pub mod sparse_assembly;
 mod statics;
+mod supernodal_ldlt;
 mod supernodal_solve;
 mod symmetric_build;
 mod tall;

@@ -21,8 +21,9 @@ use faer::{Conj, MatMut, Side};
 
 use super::ordering::grouped_amd;
 use super::sparse_assembly::SparseSystem;
+use super::supernodal_ldlt::{factor_ldlt, ShiftedPencil, Updates};
 use super::supernodal_solve::Supernodal;
-use super::tree_split::TreeSplit;
+use super::tree_split::{TopPace, TreeSplit};
 use super::SolveError;
 use faer::perm::PermRef;
 
@@ -264,7 +265,8 @@ impl Pencil {
         symbolic: &Arc<SymbolicCholesky<usize>>,
         shift: f64,
     ) -> Option<usize> {
-        self.count_below_with(symbolic, shift, factor_parallelism(symbolic))
+        let l = self.ldlt_values(symbolic, shift, factor_parallelism(symbolic), true)?;
+        negative_pivots(symbolic, &l)
     }
 
     /// As [`Pencil::count_below`], factoring with `par` (one thread when
@@ -275,8 +277,25 @@ impl Pencil {
         shift: f64,
         par: faer::Par,
     ) -> Option<usize> {
-        let l = self.ldlt_values(symbolic, shift, par)?;
+        let l = self.ldlt_values(symbolic, shift, par, par != faer::Par::Seq)?;
         negative_pivots(symbolic, &l)
+    }
+
+    /// The values of an `LDLᵀ` of `K − σ M` by the code named (for
+    /// benchmarks and comparisons; the solver picks its own). `None` at a
+    /// zero pivot, or where that code does not apply (ours needs a
+    /// supernodal analysis with its ordering).
+    pub fn ldlt_by(
+        &self,
+        symbolic: &Arc<SymbolicCholesky<usize>>,
+        sigma: f64,
+        code: LdltCode,
+    ) -> Option<Vec<f64>> {
+        match code {
+            LdltCode::Faer => self.faer_ldlt(symbolic, sigma, faer::Par::Seq),
+            LdltCode::Ours => self.own_ldlt_on(symbolic, sigma, false)?,
+            LdltCode::OursSideBySide => self.own_ldlt_on(symbolic, sigma, true)?,
+        }
     }
 
     /// `LDLᵀ` of `K − σ M` for a shift above a few eigenvalues, and how
@@ -287,7 +306,7 @@ impl Pencil {
         symbolic: &Arc<SymbolicCholesky<usize>>,
         sigma: f64,
     ) -> Option<(ShiftedFactor, usize)> {
-        let l = self.ldlt_values(symbolic, sigma, factor_parallelism(symbolic))?;
+        let l = self.ldlt_values(symbolic, sigma, factor_parallelism(symbolic), true)?;
         let below = negative_pivots(symbolic, &l)?;
         let factor = ShiftedFactor {
             symbolic: Arc::clone(symbolic),
@@ -299,7 +318,70 @@ impl Pencil {
         Some((factor, below))
     }
 
+    /// `shared`: the factorisation may use every thread (not when it runs
+    /// beside a solve that keeps the others busy).
     fn ldlt_values(
+        &self,
+        symbolic: &Arc<SymbolicCholesky<usize>>,
+        shift: f64,
+        par: faer::Par,
+        shared: bool,
+    ) -> Option<Vec<f64>> {
+        if let Some(values) = self.own_ldlt(symbolic, shift, shared) {
+            return values;
+        }
+        self.faer_ldlt(symbolic, shift, par)
+    }
+
+    /// Our supernodal `LDLᵀ` (`supernodal_ldlt.rs`) for a large factor:
+    /// `shared` lets the two sides of its tree run on two threads. `None`
+    /// where faer's is kept (a small or simplicial factor, no ordering);
+    /// `Some(None)` at a zero pivot.
+    fn own_ldlt(
+        &self,
+        symbolic: &Arc<SymbolicCholesky<usize>>,
+        shift: f64,
+        shared: bool,
+    ) -> Option<Option<Vec<f64>>> {
+        let SymbolicCholeskyRaw::Supernodal(sn) = symbolic.raw() else {
+            return None;
+        };
+        if sn.len_val() < OWN_LDLT_FROM {
+            return None;
+        }
+        self.own_ldlt_on(symbolic, shift, shared)
+    }
+
+    /// [`Pencil::own_ldlt`] at any size.
+    fn own_ldlt_on(
+        &self,
+        symbolic: &Arc<SymbolicCholesky<usize>>,
+        shift: f64,
+        shared: bool,
+    ) -> Option<Option<Vec<f64>>> {
+        let SymbolicCholeskyRaw::Supernodal(sn) = symbolic.raw() else {
+            return None;
+        };
+        let (forward, inverse) = symbolic.perm()?.arrays();
+        let updates = Updates::of(sn);
+        let split = match shared && rayon::current_num_threads() > 1 {
+            true => TreeSplit::by(sn, &updates.work, TopPace::TwoThreads),
+            false => None,
+        };
+        let pencil = ShiftedPencil {
+            col_ptr: &self.col_ptr,
+            row_idx: &self.row_idx,
+            k: &self.k,
+            m: &self.m,
+            sigma: shift,
+            forward,
+            inverse,
+        };
+        Some(factor_ldlt(sn, &updates, &pencil, split.as_ref()))
+    }
+
+    /// faer's supernodal `LDLᵀ`.
+    fn faer_ldlt(
         &self,
         symbolic: &Arc<SymbolicCholesky<usize>>,
         shift: f64,
@@ -356,6 +438,17 @@ fn negative_pivots(symbolic: &SymbolicCholesky<usize>, l: &[f64]) -> Option<usiz
 fn column(a: SparseColMatRef<'_, usize, f64>, j: usize) -> (&[usize], &[f64]) {
     let cp = a.col_ptr();
     (&a.row_idx()[cp[j]..cp[j + 1]], &a.val()[cp[j]..cp[j + 1]])
+}
+
+/// Which code computes an `LDLᵀ` ([`Pencil::ldlt_by`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LdltCode {
+    /// faer's supernodal factorisation, on one thread.
+    Faer,
+    /// Ours (`supernodal_ldlt.rs`), every supernode in order on one thread.
+    Ours,
+    /// Ours, the two sides of the elimination tree on two threads.
+    OursSideBySide,
 }
 
 /// `LLᵀ = K − σ M` (or `LDLᵀ`, for a shift above a few eigenvalues) with
@@ -472,6 +565,11 @@ fn factor_parallelism(symbolic: &SymbolicCholesky<usize>) -> faer::Par {
     }
 }
 
+/// From this many factor values on, `LDLᵀ` is ours (`supernodal_ldlt.rs`):
+/// the same as the substitutions' split, below which a factorisation is
+/// too short for the hand-offs to pay.
+const OWN_LDLT_FROM: usize = 1 << 20;
+
 /// `Σ columns × rows²` over the supernodes: the scale of a numeric
 /// factorisation's floating-point work (0 for a simplicial one).
 fn dense_work(symbolic: &SymbolicCholesky<usize>) -> f64 {
@@ -584,6 +682,100 @@ mod tests {
                 assert!((&back - &rhs).norm_max() <= 1e-9 * rhs.norm_max());
             }
         }
+    }
+
+    #[test]
+    fn our_ldlt_equals_the_librarys_on_one_thread_and_side_by_side() {
+        // Below the spectrum and above its lowest modes (negative pivots),
+        // on a lattice whose tree splits with a top wide enough to be
+        // shared by two threads, and on a floating one (its pencil at a
+        // negative shift). The indefinite factors' entries grow: they
+        // agree to rounding of their largest.
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        for (model, shifts, shared) in [
+            (lattice(30, 20, true), [-1.0, 4e5], true),
+            (
+                lattice(12, 9, true).with_floor(Floor::Free),
+                [-1e3, 2e5],
+                false,
+            ),
+        ] {
+            let sys = assemble_sparse(&model).unwrap();
+            let pencil = Pencil::of_system(&sys);
+            let symbolic = pencil.analyse().unwrap();
+            let SymbolicCholeskyRaw::Supernodal(sn) = symbolic.raw() else {
+                panic!("the pencil's factor is supernodal");
+            };
+            let updates = Updates::of(sn);
+            let split = TreeSplit::by(sn, &updates.work, TopPace::TwoThreads)
+                .expect("the lattice's tree splits in two");
+            let shared_top = split
+                .top
+                .iter()
+                .any(|&s| updates.gathered_on_two_threads(sn, s));
+            assert_eq!(
+                shared_top, shared,
+                "the premise: a top supernode shared by two threads"
+            );
+            for shift in shifts {
+                let library = pencil.ldlt_by(&symbolic, shift, LdltCode::Faer).unwrap();
+                let scale = library.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                for code in [LdltCode::Ours, LdltCode::OursSideBySide] {
+                    let ours = pool
+                        .install(|| pencil.ldlt_by(&symbolic, shift, code))
+                        .unwrap();
+                    let diff = ours
+                        .iter()
+                        .zip(&library)
+                        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+                    assert!(
+                        diff <= 1e-10 * scale,
+                        "{code:?} at {shift}: {diff:e} of {scale:e}"
+                    );
+                    assert_eq!(
+                        negative_pivots(&symbolic, &ours),
+                        negative_pivots(&symbolic, &library)
+                    );
+                }
+            }
+            let below = negative_pivots(
+                &symbolic,
+                &pencil
+                    .ldlt_by(&symbolic, shifts[1], LdltCode::Ours)
+                    .unwrap(),
+            );
+            assert!(
+                below.is_some_and(|b| b > 0),
+                "the premise: an indefinite shift"
+            );
+        }
+    }
+
+    #[test]
+    fn our_ldlt_fails_on_a_zero_pivot_as_the_librarys_does() {
+        // The lowest eigenvalue of a single tile's pencil is a shift with
+        // a zero pivot to rounding only, so a structurally zero one is
+        // made: K − σM with every entry of one body's block zero.
+        let sys = assemble_sparse(&lattice(4, 3, true)).unwrap();
+        let mut pencil = Pencil::of_system(&sys);
+        for j in 0..6 {
+            for p in pencil.col_ptr[j]..pencil.col_ptr[j + 1] {
+                pencil.k[p] = 0.0;
+                pencil.m[p] = 0.0;
+            }
+        }
+        for i in 0..pencil.row_idx.len() {
+            if pencil.row_idx[i] < 6 {
+                pencil.k[i] = 0.0;
+                pencil.m[i] = 0.0;
+            }
+        }
+        let symbolic = pencil.analyse().unwrap();
+        assert!(pencil.ldlt_by(&symbolic, 0.0, LdltCode::Faer).is_none());
+        assert!(pencil.ldlt_by(&symbolic, 0.0, LdltCode::Ours).is_none());
     }
 
     fn kx_nonzero(k: SparseColMatRef<'_, usize, f64>) -> usize {

@@ -13,7 +13,7 @@ use faer::{Accum, Mat, MatMut, MatRef, Par};
 
 /// Below this many entries of the tall operand a product stays on the
 /// calling thread (the hand-off costs more than it gains on two cores).
-const SHARED_FROM: usize = 1 << 20;
+const SHARED_FROM: usize = 1 << 18;
 
 /// Rows a share of a product holds at least.
 const ROWS_MIN: usize = 2048;

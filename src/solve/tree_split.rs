@@ -28,6 +28,24 @@ pub struct TreeSplit {
 /// the sequential part eats what the split gains.
 const TOP_SHARE_MAX: f64 = 0.3;
 
+/// The same for a top that is itself shared by two threads (each of its
+/// supernodes gathers its updates in two halves).
+const TOP_SHARE_MAX_SHARED: f64 = 0.6;
+
+/// The top's work as a share of its time on one thread, when it is
+/// shared: the lattice's top gathered on two threads took about 1.5 times
+/// less (weights from 0.5 to 1 gave splits within 10 % of one another).
+const TOP_WEIGHT_SHARED: f64 = 0.7;
+
+/// How the top's work is done once both sides are finished.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TopPace {
+    /// On one thread: the substitutions' top.
+    OneThread,
+    /// On two: the factorisation's top.
+    TwoThreads,
+}
+
 /// Subtrees looked at before settling for the best split seen.
 const EXPANSIONS_MAX: usize = 256;
 
@@ -42,6 +60,28 @@ impl TreeSplit {
     /// postorder (a subtree is then not a range) or no split leaves the
     /// top small enough.
     pub fn of(sn: &SymbolicSupernodalCholesky<usize>) -> Option<TreeSplit> {
+        let (begin, end) = (sn.supernode_begin(), sn.supernode_end());
+        let values: Vec<f64> = (0..sn.n_supernodes())
+            .map(|s| {
+                let size = end[s] - begin[s];
+                (size * (size + sn.supernode(s).pattern().len())) as f64
+            })
+            .collect();
+        TreeSplit::by(sn, &values, TopPace::OneThread)
+    }
+
+    /// As [`TreeSplit::of`], with the work counted as `work[s]` for each
+    /// supernode `s` (a factorisation's arithmetic instead of the values a
+    /// substitution reads), and the top's done at `pace`.
+    pub fn by(
+        sn: &SymbolicSupernodalCholesky<usize>,
+        work: &[f64],
+        pace: TopPace,
+    ) -> Option<TreeSplit> {
+        let (top_share_max, top_weight) = match pace {
+            TopPace::OneThread => (TOP_SHARE_MAX, 1.0),
+            TopPace::TwoThreads => (TOP_SHARE_MAX_SHARED, TOP_WEIGHT_SHARED),
+        };
         let ns = sn.n_supernodes();
         let (begin, end) = (sn.supernode_begin(), sn.supernode_end());
         let n = end.last().copied().unwrap_or(0);
@@ -52,14 +92,7 @@ impl TreeSplit {
         let parent: Vec<Option<usize>> = (0..ns)
             .map(|s| sn.supernode(s).pattern().first().map(|&r| of_col[r]))
             .collect();
-        // Factor values per supernode, and summed over its subtree.
-        let values: Vec<f64> = (0..ns)
-            .map(|s| {
-                let size = end[s] - begin[s];
-                (size * (size + sn.supernode(s).pattern().len())) as f64
-            })
-            .collect();
-        let mut subtree = values.clone();
+        let mut subtree = work.to_vec();
         let mut first = (0..ns).collect::<Vec<_>>();
         let mut count = vec![1usize; ns];
         let mut children: Vec<Vec<usize>> = vec![Vec::new(); ns];
@@ -77,17 +110,17 @@ impl TreeSplit {
         if (0..ns).any(|s| count[s] != s + 1 - first[s]) {
             return None;
         }
-        let total: f64 = values.iter().sum();
+        let total: f64 = work.iter().sum();
         let mut frontier: Vec<usize> = (0..ns).filter(|&s| parent[s].is_none()).collect();
         let mut top = Vec::new();
         let mut top_work = 0.0;
         let mut best: Option<(f64, TreeSplit)> = None;
         for _ in 0..EXPANSIONS_MAX {
-            if top_work > TOP_SHARE_MAX * total || frontier.is_empty() {
+            if top_work > top_share_max * total || frontier.is_empty() {
                 break;
             }
             let (sides, slower) = balanced(&frontier, &subtree);
-            let cost = slower + top_work;
+            let cost = slower + top_weight * top_work;
             if best.as_ref().is_none_or(|(c, _)| cost < *c)
                 && !sides[0].is_empty()
                 && !sides[1].is_empty()
@@ -110,7 +143,7 @@ impl TreeSplit {
                 .max_by(|a, b| subtree[*a.1].total_cmp(&subtree[*b.1]))?;
             let root = frontier.swap_remove(at);
             top.push(root);
-            top_work += values[root];
+            top_work += work[root];
             frontier.extend_from_slice(&children[root]);
         }
         best.filter(|(cost, _)| *cost < WORTH_BELOW * total)

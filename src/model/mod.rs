@@ -5,6 +5,7 @@ mod error;
 pub mod form;
 mod io;
 mod json_read;
+mod json_split;
 mod names;
 mod plausible;
 mod raw;

@@ -268,22 +268,33 @@ impl<'de> Deserialize<'de> for RawModel {
 /// side. `None` when anything fails; the caller then reads the text on
 /// one thread, which names the failure at its path.
 pub fn parse_parallel(text: &str) -> Option<RawModel> {
-    let mut de = serde_json::Deserializer::from_str(text);
+    // The two long lists are cut into records by a quick scan first
+    // (`json_split.rs`); a list written otherwise (its key escaped) is
+    // kept as raw values by the reader instead.
+    let split = super::json_split::split(text)?;
+    let mut de = serde_json::Deserializer::from_str(&split.rest);
     let top = de
         .deserialize_map(ModelVisitor::<&RawValue, &RawValue>(PhantomData))
         .ok()?;
     de.end().ok()?;
-    let bodies = records(&top.bodies)?;
-    let connections = records(&top.connections)?;
+    let bodies = records(&spans(split.bodies, &top.bodies))?;
+    let connections = records(&spans(split.connections, &top.connections))?;
     Some(top.into_raw(bodies, connections))
 }
 
-/// Each record of a list read from its raw text, side by side.
-fn records<T: serde::de::DeserializeOwned + Send>(raw: &[&RawValue]) -> Option<Vec<T>> {
+/// A list's records: as cut by the scan, or else from the reader's raw
+/// values.
+fn spans<'a>(cut: Option<Vec<&'a str>>, raw: &[&'a RawValue]) -> Vec<&'a str> {
+    cut.unwrap_or_else(|| raw.iter().map(|r| r.get()).collect())
+}
+
+/// Each record of a list read from its text, side by side.
+fn records<T: serde::de::DeserializeOwned + Send>(texts: &[&str]) -> Option<Vec<T>> {
     use rayon::prelude::*;
-    raw.par_iter()
+    texts
+        .par_iter()
         .with_min_len(PARALLEL_RECORDS)
-        .map(|r| serde_json::from_str::<T>(r.get()))
+        .map(|r| serde_json::from_str::<T>(r))
         .collect::<Result<Vec<_>, _>>()
         .ok()
 }

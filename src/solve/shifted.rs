@@ -293,8 +293,8 @@ impl Pencil {
     ) -> Option<Vec<f64>> {
         match code {
             LdltCode::Faer => self.faer_ldlt(symbolic, sigma, faer::Par::Seq),
-            LdltCode::Ours => self.own_ldlt_on(symbolic, sigma, false)?,
-            LdltCode::OursSideBySide => self.own_ldlt_on(symbolic, sigma, true)?,
+            LdltCode::Ours => self.own_ldlt(symbolic, sigma, false, true)?,
+            LdltCode::OursSideBySide => self.own_ldlt(symbolic, sigma, true, true)?,
         }
     }
 
@@ -327,41 +327,29 @@ impl Pencil {
         par: faer::Par,
         shared: bool,
     ) -> Option<Vec<f64>> {
-        if let Some(values) = self.own_ldlt(symbolic, shift, shared) {
+        if let Some(values) = self.own_ldlt(symbolic, shift, shared, false) {
             return values;
         }
         self.faer_ldlt(symbolic, shift, par)
     }
 
-    /// Our supernodal `LDLᵀ` (`supernodal_ldlt.rs`) for a large factor:
-    /// `shared` lets the two sides of its tree run on two threads. `None`
-    /// where faer's is kept (a small or simplicial factor, no ordering);
-    /// `Some(None)` at a zero pivot.
+    /// Our supernodal `LDLᵀ` (`supernodal_ldlt.rs`), for a large factor
+    /// unless `any_size`: `shared` lets the two sides of its tree run on
+    /// two threads. `None` where faer's is kept (a small or simplicial
+    /// factor, no ordering); `Some(None)` at a zero pivot.
     fn own_ldlt(
         &self,
         symbolic: &Arc<SymbolicCholesky<usize>>,
         shift: f64,
         shared: bool,
+        any_size: bool,
     ) -> Option<Option<Vec<f64>>> {
         let SymbolicCholeskyRaw::Supernodal(sn) = symbolic.raw() else {
             return None;
         };
-        if sn.len_val() < OWN_LDLT_FROM {
+        if !any_size && sn.len_val() < OWN_LDLT_FROM {
             return None;
         }
-        self.own_ldlt_on(symbolic, shift, shared)
-    }
-
-    /// [`Pencil::own_ldlt`] at any size.
-    fn own_ldlt_on(
-        &self,
-        symbolic: &Arc<SymbolicCholesky<usize>>,
-        shift: f64,
-        shared: bool,
-    ) -> Option<Option<Vec<f64>>> {
-        let SymbolicCholeskyRaw::Supernodal(sn) = symbolic.raw() else {
-            return None;
-        };
         let (forward, inverse) = symbolic.perm()?.arrays();
         let updates = Updates::of(sn);
         let split = match shared && rayon::current_num_threads() > 1 {

@@ -28,7 +28,7 @@ use faer::linalg::triangular_solve::solve_unit_lower_triangular_in_place;
 use faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky;
 use faer::{Accum, MatMut, MatRef, Par};
 
-use super::tree_split::TreeSplit;
+use super::tree_split::{supernode_of_column, TreeSplit};
 
 /// `K − σ M` on a pattern holding both triangles (exactly symmetric), in
 /// the coordinates' own order, with the factor's ordering.
@@ -76,11 +76,7 @@ impl Updates {
     pub fn of(sn: &SymbolicSupernodalCholesky<usize>) -> Updates {
         let ns = sn.n_supernodes();
         let (begin, end) = (sn.supernode_begin(), sn.supernode_end());
-        let n = end.last().copied().unwrap_or(0);
-        let mut of_col = vec![0usize; n];
-        for s in 0..ns {
-            of_col[begin[s]..end[s]].fill(s);
-        }
+        let of_col = supernode_of_column(sn);
         let mut pairs: Vec<(usize, usize)> = Vec::new();
         let mut work: Vec<f64> = (0..ns)
             .map(|s| {

@@ -83,12 +83,7 @@ impl TreeSplit {
             TopPace::TwoThreads => (TOP_SHARE_MAX_SHARED, TOP_WEIGHT_SHARED),
         };
         let ns = sn.n_supernodes();
-        let (begin, end) = (sn.supernode_begin(), sn.supernode_end());
-        let n = end.last().copied().unwrap_or(0);
-        let mut of_col = vec![0usize; n];
-        for s in 0..ns {
-            of_col[begin[s]..end[s]].fill(s);
-        }
+        let of_col = supernode_of_column(sn);
         let parent: Vec<Option<usize>> = (0..ns)
             .map(|s| sn.supernode(s).pattern().first().map(|&r| of_col[r]))
             .collect();
@@ -159,6 +154,16 @@ impl TreeSplit {
         side.iter()
             .map(|r| sn.supernode_begin()[r.start]..sn.supernode_end()[r.end - 1])
     }
+}
+
+/// The supernode each column (coordinate in the factor's order) lies in.
+pub fn supernode_of_column(sn: &SymbolicSupernodalCholesky<usize>) -> Vec<usize> {
+    let (begin, end) = (sn.supernode_begin(), sn.supernode_end());
+    let mut of_col = vec![0usize; end.last().copied().unwrap_or(0)];
+    for s in 0..sn.n_supernodes() {
+        of_col[begin[s]..end[s]].fill(s);
+    }
+    of_col
 }
 
 /// Subtrees dealt to two sides, heaviest first to the lighter side

@@ -76,6 +76,10 @@ impl SparseSystem {
 /// coordinates.
 type Tie = Vec<(usize, f64)>;
 
+/// Connections whose stiffness blocks are multiplied before they are
+/// summed (about 1 MB of products).
+const PRODUCTS_AT_ONCE: usize = 2048;
+
 /// Assembles the reduced sparse system of a model under its floor.
 pub fn assemble_sparse(model: &Model) -> Result<SparseSystem, SparseAssemblyError> {
     let full_dof = model.dof_count();
@@ -109,14 +113,21 @@ pub fn assemble_sparse(model: &Model) -> Result<SparseSystem, SparseAssemblyErro
         }
         out
     };
-    let products: Vec<(usize, usize, Matrix6<f64>)> = if connections.len() >= PARALLEL_CONNECTIONS {
-        connections.par_iter().flat_map_iter(blocks_of).collect()
-    } else {
-        connections.iter().flat_map(blocks_of).collect()
-    };
+    // A slice of connections at a time, so that the products' memory is
+    // reused instead of written fresh (a large model's would be tens of
+    // MB, and a first touch of memory is slow here).
     let mut k_blocks = BodyBlocks::default();
-    for (a, b, block) in &products {
-        k_blocks.add(*a, *b, block);
+    let mut products: Vec<(usize, usize, Matrix6<f64>)> = Vec::new();
+    for slice in connections.chunks(PRODUCTS_AT_ONCE) {
+        products.clear();
+        if connections.len() >= PARALLEL_CONNECTIONS {
+            products.par_extend(slice.par_iter().flat_map_iter(blocks_of));
+        } else {
+            products.extend(slice.iter().flat_map(blocks_of));
+        }
+        for (a, b, block) in &products {
+            k_blocks.add(*a, *b, block);
+        }
     }
     drop(products);
     let mut m_blocks = BodyBlocks::default();

@@ -409,6 +409,11 @@ impl Pending {
     /// its columns of `T`, nonzero (but for rounding, which the second
     /// pass removes) only on the rows the block couples to, so the first
     /// pass reads only those columns of the space.
+    ///
+    /// A pass over the whole space takes its coefficients as `Vᵀ (M w)`:
+    /// the space keeps no `M V` (half its memory), and `M w`, a product
+    /// with the block-diagonal mass of a few columns, is kept up to date
+    /// from pass to pass.
     fn project_known(
         &mut self,
         p: &LanczosProblem<'_>,
@@ -419,10 +424,12 @@ impl Pending {
         let b = self.w.ncols();
         let k = space.len;
         let v = space.v.get(.., 0..k);
-        let mv = space.mv.get(.., 0..k);
         let mut on_locked = Mat::<f64>::zeros(locked.v.ncols(), b);
         let mut on_space = Mat::<f64>::zeros(k, b);
         on_locked += project_out(&mut self.w, locked.v.as_ref(), locked.mv.as_ref());
+        // Full passes over the space still to come before the check below:
+        // two where the first is not known.
+        let mut passes = 1;
         match known.filter(|c| c.from + c.t.nrows() == k && c.t.ncols() == b) {
             // The locked vectors are M-orthogonal to the space, so taking
             // them out first leaves these coefficients as they were.
@@ -431,17 +438,25 @@ impl Pending {
                 let mut rows = on_space.as_mut().subrows_mut(c.from, k - c.from);
                 rows += c.t.as_ref();
             }
-            None => on_space += project_out(&mut self.w, v, mv),
+            None => passes = 0,
         }
         let sq = |h: &Mat<f64>, j: usize| (0..h.nrows()).map(|i| h[(i, j)].powi(2)).sum::<f64>();
-        let mut passes = 1;
+        self.mw = mass_times(p.m, &self.w);
         loop {
             let again_locked = project_out(&mut self.w, locked.v.as_ref(), locked.mv.as_ref());
-            let again_space = project_out(&mut self.w, v, mv);
+            subtract_combination(&mut self.mw, locked.mv.as_ref(), again_locked.as_ref());
+            let again_space = match k {
+                0 => Mat::<f64>::zeros(0, b),
+                _ => tall_transpose_times(v, self.mw.as_ref()),
+            };
+            subtract_combination(&mut self.w, v, again_space.as_ref());
             on_locked += &again_locked;
             on_space += &again_space;
             passes += 1;
             self.mw = mass_times(p.m, &self.w);
+            if passes < 2 {
+                continue;
+            }
             self.gram = gram(self.w.as_ref(), self.mw.as_ref());
             // Once more where this pass removed more than it left (the
             // column's norm fell below 1/√2 of what it was).
@@ -511,16 +526,24 @@ fn subtract_combination(w: &mut Mat<f64>, v: faer::MatRef<'_, f64>, h: faer::Mat
     tall_times(w.as_mut(), Accum::Add, v, h, -1.0);
 }
 
-/// An `M`-orthonormal basis `V` with `M V` and the Rayleigh quotient
+/// An `M`-orthonormal basis `V` and the Rayleigh quotient
 /// `T = (M V)ᵀ A V` (the images `A V` are needed only once, as the next
-/// block, so they are not kept).
+/// block, so they are not kept). Of `M V` only the newest two blocks are
+/// kept, for the next block solve and the coefficients of its images: a
+/// pass over the whole space forms `Vᵀ (M w)` instead, so the space
+/// holds half the memory (67 MB for 140 columns of the 10 000-tile
+/// lattice, every page written once).
 struct Space {
     v: Mat<f64>,
-    mv: Mat<f64>,
     t: Mat<f64>,
     len: usize,
     /// The first column of the newest block.
     newest: usize,
+    /// `M` times the newest block.
+    newest_mv: Mat<f64>,
+    /// `M` times the block before the newest (since the last restart),
+    /// and its first column.
+    previous_mv: Option<(usize, Mat<f64>)>,
     /// The first row of `T` the newest block's images couple to.
     coupled_from: usize,
     /// Blocks appended since the start or the last restart.
@@ -547,15 +570,15 @@ struct Ritz {
 
 impl Space {
     /// Room for `max_dim` columns of `n` coordinates, reserved but not
-    /// yet written: a space that converges early never touches the rest
-    /// (140 columns of the 10 000-tile lattice are 134 MB with `M V`).
+    /// yet written: a space that converges early never touches the rest.
     fn new(n: usize, max_dim: usize) -> Space {
         Space {
             v: Mat::with_capacity(n, max_dim),
-            mv: Mat::with_capacity(n, max_dim),
             t: Mat::zeros(max_dim, max_dim),
             len: 0,
             newest: 0,
+            newest_mv: Mat::zeros(n, 0),
+            previous_mv: None,
             coupled_from: 0,
             blocks: 0,
         }
@@ -569,24 +592,21 @@ impl Space {
         let (q, mq) = pending.orthonormal(room)?;
         let (first, added) = (self.len, q.ncols());
         let n = q.nrows();
-        for m in [&mut self.v, &mut self.mv] {
-            if m.ncols() < first + added {
-                m.resize_with(n, first + added, |_, _| 0.0);
-            }
+        if self.v.ncols() < first + added {
+            self.v.resize_with(n, first + added, |_, _| 0.0);
         }
         self.coupled_from = if pending.from_images && self.blocks > 0 {
             self.newest
         } else {
             0
         };
+        let before = std::mem::replace(&mut self.newest_mv, mq);
+        self.previous_mv = (self.blocks > 0).then_some((self.newest, before));
         self.newest = first;
         self.blocks += 1;
         self.v
             .get_mut(.., first..first + added)
             .copy_from(q.as_ref());
-        self.mv
-            .get_mut(.., first..first + added)
-            .copy_from(mq.as_ref());
         self.len += added;
         Ok(added)
     }
@@ -602,9 +622,9 @@ impl Space {
     ) -> Result<(Mat<f64>, Coupling), SolveError> {
         let (first, len) = (self.len - added, self.len);
         let from = self.coupled_from.min(first);
-        let mut block = self.mv.get(.., first..len).to_owned();
+        let mut block = self.newest_mv.to_owned();
         p.factor.solve_in_place(block.as_mut())?;
-        let cols = tall_transpose_times(self.mv.get(.., from..len), block.as_ref());
+        let cols = self.coefficients(p, from, block.as_ref());
         for j in 0..added {
             for i in 0..len {
                 self.t[(i, first + j)] = if i < from { 0.0 } else { cols[(i - from, j)] };
@@ -623,6 +643,36 @@ impl Space {
             }
         }
         Ok((block, Coupling { from, t: cols }))
+    }
+
+    /// `(M V)ᵀ x` on the columns from `from` on: from the kept `M` of the
+    /// newest blocks where they cover them, else as `Vᵀ (M x)`.
+    fn coefficients(
+        &self,
+        p: &LanczosProblem<'_>,
+        from: usize,
+        x: faer::MatRef<'_, f64>,
+    ) -> Mat<f64> {
+        let len = self.len;
+        let newest = tall_transpose_times(self.newest_mv.as_ref(), x);
+        match &self.previous_mv {
+            _ if from == self.newest => newest,
+            Some((start, mv)) if from == *start && start + mv.ncols() == self.newest => {
+                let older = tall_transpose_times(mv.as_ref(), x);
+                let mut cols = Mat::<f64>::zeros(len - from, x.ncols());
+                cols.as_mut()
+                    .subrows_mut(0, older.nrows())
+                    .copy_from(older.as_ref());
+                cols.as_mut()
+                    .subrows_mut(older.nrows(), newest.nrows())
+                    .copy_from(newest.as_ref());
+                cols
+            }
+            _ => {
+                let mx = mass_times(p.m, &x.to_owned());
+                tall_transpose_times(self.v.get(.., from..len), mx.as_ref())
+            }
+        }
     }
 
     /// Rayleigh–Ritz on the space.
@@ -679,17 +729,18 @@ impl Space {
         Ok(self.certified_ritz_from(p, &ritz, need))
     }
 
-    /// Thick restart: the space becomes its `keep` best Ritz vectors, with
-    /// their `M` images, and `T` their Ritz values.
+    /// Thick restart: the space becomes its `keep` best Ritz vectors and
+    /// `T` their Ritz values.
     fn compress(&mut self, ritz: &Ritz, keep: usize) {
         let k = self.len;
         let keep = keep.min(k);
         let z = ritz.z.get(.., 0..keep);
-        for m in [&mut self.v, &mut self.mv] {
-            let mut kept = Mat::<f64>::zeros(m.nrows(), keep);
-            tall_times(kept.as_mut(), Accum::Replace, m.get(.., 0..k), z, 1.0);
-            m.get_mut(.., 0..keep).copy_from(kept.as_ref());
-        }
+        let mut kept = Mat::<f64>::zeros(self.v.nrows(), keep);
+        tall_times(kept.as_mut(), Accum::Replace, self.v.get(.., 0..k), z, 1.0);
+        self.v.get_mut(.., 0..keep).copy_from(kept.as_ref());
+        // The kept `M` blocks belong to the space before the restart.
+        self.newest_mv = Mat::zeros(self.v.nrows(), 0);
+        self.previous_mv = None;
         for j in 0..keep {
             for i in 0..keep {
                 self.t[(i, j)] = if i == j { ritz.theta[j] } else { 0.0 };

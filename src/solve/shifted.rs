@@ -86,13 +86,17 @@ impl Pencil {
     /// pattern of whole body blocks.
     pub fn of_system(sys: &SparseSystem) -> Pencil {
         let group_of: Vec<usize> = sys.reduced_to_full.iter().map(|&i| i / 6).collect();
-        let mut pencil =
-            Pencil::new(&sys.stiffness, &sys.mass).widened_to_groups(&group_of, sys.full_dof / 6);
+        let mut pencil = Pencil::widened_to_groups(
+            sys.stiffness.as_ref(),
+            sys.mass.as_ref(),
+            &group_of,
+            sys.full_dof / 6,
+        );
         pencil.groups = Some((group_of, sys.full_dof / 6));
         pencil
     }
 
-    /// The same pencil on a pattern of whole group blocks: a coordinate
+    /// The pencil of `K` and `M` on a pattern of whole group blocks: a coordinate
     /// coupled to any coordinate of a body is coupled to all of them,
     /// with explicit zeros. A diagonal spring at an offset point leaves
     /// zeros inside its body blocks; then the columns of a body differ in
@@ -101,8 +105,16 @@ impl Pencil {
     /// supernodes, an `LLᵀ` in 0.9 s, a block solve of 12 columns in
     /// 85 ms; on whole blocks 5 900 supernodes, 0.25 s and 25 ms, though
     /// the factor holds 8.7 million values instead of 3.6). Whole blocks
-    /// keep a body's columns in one supernode.
-    fn widened_to_groups(self, group_of: &[usize], groups: usize) -> Pencil {
+    /// keep a body's columns in one supernode. Built straight from `K` and
+    /// `M`, with no merged pattern in between (on the 10 000-tile lattice
+    /// that would be tens of MB written once and dropped).
+    fn widened_to_groups(
+        k: SparseColMatRef<'_, usize, f64>,
+        m: SparseColMatRef<'_, usize, f64>,
+        group_of: &[usize],
+        groups: usize,
+    ) -> Pencil {
+        let n = k.ncols();
         let mut members: Vec<Vec<usize>> = vec![Vec::new(); groups];
         for (i, &g) in group_of.iter().enumerate() {
             members[g].push(i);
@@ -114,7 +126,7 @@ impl Pencil {
             .map(|g| {
                 let mut coupled: Vec<usize> = Vec::new();
                 for &c in &members[g] {
-                    for &r in &self.row_idx[self.col_ptr[c]..self.col_ptr[c + 1]] {
+                    for &r in column(k, c).0.iter().chain(column(m, c).0) {
                         let h = group_of[r];
                         if seen[h] != g {
                             seen[h] = g;
@@ -133,35 +145,36 @@ impl Pencil {
         let len: usize = (0..groups)
             .map(|g| members[g].len() * body_rows[g].len())
             .sum();
-        let mut col_ptr = Vec::with_capacity(self.n + 1);
+        let mut col_ptr = Vec::with_capacity(n + 1);
         let mut row_idx = Vec::with_capacity(len);
         let (mut kv, mut mv) = (Vec::with_capacity(len), Vec::with_capacity(len));
         col_ptr.push(0);
-        for j in 0..self.n {
+        for j in 0..n {
             let rows = &body_rows[group_of[j]];
-            let range = self.col_ptr[j]..self.col_ptr[j + 1];
-            let (old_rows, old_k, old_m) = (
-                &self.row_idx[range.clone()],
-                &self.k[range.clone()],
-                &self.m[range],
-            );
-            let mut p = 0;
+            let ((kr, kx), (mr, mx)) = (column(k, j), column(m, j));
+            let (mut a, mut b) = (0, 0);
             for &r in rows {
                 row_idx.push(r);
-                if old_rows.get(p) == Some(&r) {
-                    kv.push(old_k[p]);
-                    mv.push(old_m[p]);
-                    p += 1;
-                } else {
-                    kv.push(0.0);
-                    mv.push(0.0);
-                }
+                kv.push(match kr.get(a) == Some(&r) {
+                    true => {
+                        a += 1;
+                        kx[a - 1]
+                    }
+                    false => 0.0,
+                });
+                mv.push(match mr.get(b) == Some(&r) {
+                    true => {
+                        b += 1;
+                        mx[b - 1]
+                    }
+                    false => 0.0,
+                });
             }
-            debug_assert_eq!(p, old_rows.len(), "every entry kept");
+            debug_assert_eq!((a, b), (kr.len(), mr.len()), "every entry kept");
             col_ptr.push(row_idx.len());
         }
         Pencil {
-            n: self.n,
+            n,
             col_ptr,
             row_idx,
             k: kv,

@@ -34,17 +34,20 @@ pub fn split(text: &str) -> Option<Split<'_>> {
     at += 1;
     let mut rest = String::from("{");
     let (mut bodies, mut connections) = (None, None);
+    // After the first member a comma must come before the next key.
+    let mut after_member = false;
     loop {
         at = skip_space(b, at);
         match b.get(at)? {
             b'}' => break,
-            b',' if rest.len() > 1 => {
+            b',' if after_member => {
                 rest.push(',');
                 at = skip_space(b, at + 1);
             }
-            _ if rest.len() > 1 => return None,
+            _ if after_member => return None,
             _ => {}
         }
+        after_member = true;
         let key_start = at;
         at = string_end(b, at)?;
         let key = &text[key_start..at];

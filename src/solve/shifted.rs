@@ -759,24 +759,36 @@ mod tests {
     fn our_ldlt_fails_on_a_zero_pivot_as_the_librarys_does() {
         // The lowest eigenvalue of a single tile's pencil is a shift with
         // a zero pivot to rounding only, so a structurally zero one is
-        // made: K − σM with every entry of one body's block zero.
-        let sys = assemble_sparse(&lattice(4, 3, true)).unwrap();
+        // made: K − σM with the rows and columns of one body zero. The
+        // corner tile is a leaf of the elimination tree, so the side-by-side
+        // code meets it on one side of the split.
+        let sys = assemble_sparse(&lattice(30, 20, true)).unwrap();
         let mut pencil = Pencil::of_system(&sys);
-        for j in 0..6 {
+        for j in 0..pencil.n {
             for p in pencil.col_ptr[j]..pencil.col_ptr[j + 1] {
-                pencil.k[p] = 0.0;
-                pencil.m[p] = 0.0;
-            }
-        }
-        for i in 0..pencil.row_idx.len() {
-            if pencil.row_idx[i] < 6 {
-                pencil.k[i] = 0.0;
-                pencil.m[i] = 0.0;
+                if j < 6 || pencil.row_idx[p] < 6 {
+                    pencil.k[p] = 0.0;
+                    pencil.m[p] = 0.0;
+                }
             }
         }
         let symbolic = pencil.analyse().unwrap();
-        assert!(pencil.ldlt_by(&symbolic, 0.0, LdltCode::Faer).is_none());
-        assert!(pencil.ldlt_by(&symbolic, 0.0, LdltCode::Ours).is_none());
+        let SymbolicCholeskyRaw::Supernodal(sn) = symbolic.raw() else {
+            panic!("the pencil's factor is supernodal");
+        };
+        let updates = Updates::of(sn);
+        assert!(
+            TreeSplit::by(sn, &updates.work, TopPace::TwoThreads).is_some(),
+            "the premise: the tree splits in two"
+        );
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        for code in [LdltCode::Faer, LdltCode::Ours, LdltCode::OursSideBySide] {
+            let factor = pool.install(|| pencil.ldlt_by(&symbolic, 0.0, code));
+            assert!(factor.is_none(), "{code:?} factored a zero pivot");
+        }
     }
 
     /// A symmetric Matrix Market file of `tests/data` (coordinate, lower

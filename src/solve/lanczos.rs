@@ -29,7 +29,7 @@
 use faer::{Accum, Mat, Side};
 
 use super::shifted::ShiftedFactor;
-use super::sparse_assembly::sparse_matvec;
+use super::sparse_assembly::{sparse_matvec, sparse_times};
 use super::tall::{tall_times, tall_transpose_times};
 use super::SolveError;
 use faer::sparse::SparseColMat;
@@ -705,10 +705,17 @@ impl Space {
             ritz.z.get(.., 0..take),
             1.0,
         );
-        let one = |c: usize| certify(p, phi.col_as_slice(c).to_vec());
-        // Each pair's products with K and M are its own: a large space's
-        // pairs are certified on every core (20 pairs of the 10 000-tile
-        // lattice: 50–60 ms on one).
+        // The products with K and M a few pairs per pass over each matrix
+        // (20 pairs of the 10 000-tile lattice read K 20 times one by one).
+        let (kphi, mphi) = (sparse_times(p.k, &phi), sparse_times(p.m, &phi));
+        let one = |c: usize| {
+            certify_with(
+                p,
+                phi.col_as_slice(c).to_vec(),
+                kphi.col_as_slice(c),
+                mphi.col_as_slice(c),
+            )
+        };
         if phi.nrows() * take >= CERTIFY_SHARED_FROM {
             use rayon::prelude::*;
             (0..take).into_par_iter().map(one).collect()
@@ -751,31 +758,10 @@ impl Space {
     }
 }
 
-/// A block from this many entries on has its `M` products shared by the
-/// threads, a column each.
-const MASS_SHARED_FROM: usize = 1 << 18;
-
-/// `M w`, column by column (shared between threads for a large block).
+/// `M w` ([`sparse_times`]: a few columns per pass over `M`, shared
+/// between threads for a large block).
 fn mass_times(m: &SparseColMat<usize, f64>, w: &Mat<f64>) -> Mat<f64> {
-    let mut mw = Mat::<f64>::zeros(w.nrows(), w.ncols());
-    let one = |j: usize, y: faer::ColMut<'_, f64>| {
-        if let Some(y) = y.try_as_col_major_mut() {
-            sparse_matvec(m, w.col_as_slice(j), y.as_slice_mut());
-        }
-    };
-    if w.nrows() * w.ncols() >= MASS_SHARED_FROM && rayon::current_num_threads() > 1 {
-        use rayon::prelude::*;
-        mw.as_mut()
-            .par_col_iter_mut()
-            .enumerate()
-            .for_each(|(j, y)| one(j, y));
-    } else {
-        mw.as_mut()
-            .col_iter_mut()
-            .enumerate()
-            .for_each(|(j, y)| one(j, y));
-    }
-    mw
+    sparse_times(m, w)
 }
 
 /// `wᵀ (M w)`, symmetrised.
@@ -817,15 +803,20 @@ fn whiten(
 
 /// The Rayleigh quotient of a vector on the pencil, the vector
 /// `M`-normalised, and its normwise backward error.
-pub fn certify(p: &LanczosProblem<'_>, mut v: Vec<f64>) -> EigenPair {
+pub fn certify(p: &LanczosProblem<'_>, v: Vec<f64>) -> EigenPair {
     let kv = mul(p.k, &v);
     let mv = mul(p.m, &v);
-    let vkv: f64 = v.iter().zip(&kv).map(|(a, b)| a * b).sum();
-    let vmv: f64 = v.iter().zip(&mv).map(|(a, b)| a * b).sum();
+    certify_with(p, v, &kv, &mv)
+}
+
+/// [`certify`] with `K v` and `M v` given.
+fn certify_with(p: &LanczosProblem<'_>, mut v: Vec<f64>, kv: &[f64], mv: &[f64]) -> EigenPair {
+    let vkv: f64 = v.iter().zip(kv).map(|(a, b)| a * b).sum();
+    let vmv: f64 = v.iter().zip(mv).map(|(a, b)| a * b).sum();
     let lambda = vkv / vmv;
     let r: f64 = kv
         .iter()
-        .zip(&mv)
+        .zip(mv)
         .map(|(k, m)| (k - lambda * m).powi(2))
         .sum::<f64>()
         .sqrt();

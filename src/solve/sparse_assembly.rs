@@ -281,6 +281,81 @@ pub fn sparse_matvec(a: &SparseColMat<usize, f64>, x: &[f64], y: &mut [f64]) {
     }
 }
 
+/// The most columns a [`sparse_times`] task multiplies in one pass over `A`.
+const COLUMNS_AT_ONCE: usize = 4;
+
+/// `A X` for a sparse matrix in full storage and a few dense columns
+/// (mode shapes, a Krylov block), on every core from 2¹⁸ entries of `X`.
+/// Each pass over `A` serves up to four columns, so a block of twenty
+/// reads `A` five times instead of twenty; every entry of the result is
+/// summed in the order [`sparse_matvec`] sums it, so the two agree bit
+/// for bit.
+pub fn sparse_times(a: &SparseColMat<usize, f64>, x: &faer::Mat<f64>) -> faer::Mat<f64> {
+    let (n, cols) = (a.nrows(), x.ncols());
+    let mut y = faer::Mat::<f64>::zeros(n, cols);
+    if cols == 0 {
+        return y;
+    }
+    // Groups of equal width (six columns: two of three, not four and two).
+    let width = cols.div_ceil(cols.div_ceil(COLUMNS_AT_ONCE));
+    let mut outs: Vec<&mut [f64]> = y
+        .as_mut()
+        .col_iter_mut()
+        .map(|c| match c.try_as_col_major_mut() {
+            Some(c) => c.as_slice_mut(),
+            None => unreachable!("a fresh matrix is column-major"),
+        })
+        .collect();
+    let mut groups: Vec<(usize, Vec<&mut [f64]>)> = Vec::new();
+    let mut first = 0;
+    while !outs.is_empty() {
+        let rest = outs.split_off(outs.len().min(width));
+        let group = std::mem::replace(&mut outs, rest);
+        let next = first + group.len();
+        groups.push((first, group));
+        first = next;
+    }
+    let one = |(first, out): (usize, Vec<&mut [f64]>)| {
+        let xs: Vec<&[f64]> = (first..first + out.len())
+            .map(|c| x.col_as_slice(c))
+            .collect();
+        match out.len() {
+            4 => times::<4>(a, &xs, out),
+            3 => times::<3>(a, &xs, out),
+            2 => times::<2>(a, &xs, out),
+            _ => times::<1>(a, &xs, out),
+        }
+    };
+    if n * cols >= 1 << 18 && groups.len() > 1 {
+        groups.into_par_iter().for_each(one);
+    } else {
+        groups.into_iter().for_each(one);
+    }
+    y
+}
+
+/// `W` columns of `A X` in one pass over `A` (`y` zero on entry). A
+/// column's term is added only where its entry of `X` is nonzero, as in
+/// [`sparse_matvec`].
+fn times<const W: usize>(a: &SparseColMat<usize, f64>, x: &[&[f64]], y: Vec<&mut [f64]>) {
+    let (Ok(x), Ok(y)) = (<[&[f64]; W]>::try_from(x), <[&mut [f64]; W]>::try_from(y)) else {
+        unreachable!("a group holds W columns");
+    };
+    let a = a.as_ref();
+    let (col_ptr, row_idx, val) = (a.col_ptr(), a.row_idx(), a.val());
+    for j in 0..a.ncols() {
+        let xj: [f64; W] = std::array::from_fn(|c| x[c][j]);
+        let range = col_ptr[j]..col_ptr[j + 1];
+        for (&i, &v) in row_idx[range.clone()].iter().zip(&val[range]) {
+            for c in 0..W {
+                if xj[c] != 0.0 {
+                    y[c][i] += v * xj[c];
+                }
+            }
+        }
+    }
+}
+
 /// `‖A‖₁` (largest column sum of magnitudes; bounds the 2-norm of a
 /// symmetric matrix).
 pub fn norm_one(a: &SparseColMat<usize, f64>) -> f64 {
@@ -295,4 +370,40 @@ pub fn norm_one(a: &SparseColMat<usize, f64>) -> f64 {
                 .sum::<f64>()
         })
         .fold(0.0, f64::max)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::synthetic::lattice;
+
+    #[test]
+    fn a_block_product_equals_the_products_column_by_column_bit_for_bit() {
+        // Widths that split into groups of one to four, with zero entries
+        // (skipped by both) and on one thread and several (a 60 × 60
+        // lattice's block of six is above the sharing threshold).
+        for (nx, ny) in [(3, 2), (60, 60)] {
+            let sys = assemble_sparse(&lattice(nx, ny, true)).unwrap();
+            let n = sys.stiffness.ncols();
+            for cols in [1, 2, 3, 5, 6, 9, 20] {
+                let x = faer::Mat::<f64>::from_fn(n, cols, |i, j| match (i + 3 * j) % 7 {
+                    0 => 0.0,
+                    k => (k as f64 - 3.5) * (1.0 + i as f64).sqrt(),
+                });
+                for a in [&sys.stiffness, &sys.mass] {
+                    let y = sparse_times(a, &x);
+                    for j in 0..cols {
+                        let mut one = vec![0.0; n];
+                        sparse_matvec(a, x.col_as_slice(j), &mut one);
+                        assert!(
+                            one.iter()
+                                .zip(y.col_as_slice(j))
+                                .all(|(p, q)| p.to_bits() == q.to_bits()),
+                            "{nx} × {ny}, {cols} columns, column {j}"
+                        );
+                    }
+                }
+            }
+        }
+    }
 }

@@ -19,6 +19,8 @@ use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMat, SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Side};
 
+use rayon::prelude::*;
+
 use super::ordering::grouped_amd;
 use super::sparse_assembly::SparseSystem;
 use super::supernodal_ldlt::{factor_ldlt, ShiftedPencil, Updates};
@@ -120,58 +122,87 @@ impl Pencil {
             members[g].push(i);
         }
         // Every column of a body gets the union of its columns' bodies'
-        // rows; counted first, so that the arrays are allocated once.
-        let mut seen = vec![usize::MAX; groups];
-        let body_rows: Vec<Vec<usize>> = (0..groups)
-            .map(|g| {
-                let mut coupled: Vec<usize> = Vec::new();
-                for &c in &members[g] {
-                    for &r in column(k, c).0.iter().chain(column(m, c).0) {
-                        let h = group_of[r];
-                        if seen[h] != g {
-                            seen[h] = g;
-                            coupled.push(h);
-                        }
+        // rows; counted first, so that the arrays are allocated once. A
+        // large model's bodies and columns are shared by the threads (each
+        // column is written where the counts place it, so the result is
+        // the same).
+        let large = k.compute_nnz() >= WIDEN_SHARED_FROM && rayon::current_num_threads() > 1;
+        let rows_of = |seen: &mut Vec<usize>, g: usize| -> Vec<usize> {
+            let mut coupled: Vec<usize> = Vec::new();
+            for &c in &members[g] {
+                for &r in column(k, c).0.iter().chain(column(m, c).0) {
+                    let h = group_of[r];
+                    if seen[h] != g {
+                        seen[h] = g;
+                        coupled.push(h);
                     }
                 }
-                let mut rows: Vec<usize> = coupled
-                    .iter()
-                    .flat_map(|&h| members[h].iter().copied())
-                    .collect();
-                rows.sort_unstable();
-                rows
-            })
-            .collect();
-        let len: usize = (0..groups)
-            .map(|g| members[g].len() * body_rows[g].len())
-            .sum();
+            }
+            let mut rows: Vec<usize> = coupled
+                .iter()
+                .flat_map(|&h| members[h].iter().copied())
+                .collect();
+            rows.sort_unstable();
+            rows
+        };
+        let body_rows: Vec<Vec<usize>> = if large {
+            (0..groups)
+                .into_par_iter()
+                .map_init(|| vec![usize::MAX; groups], |seen, g| rows_of(seen, g))
+                .collect()
+        } else {
+            let mut seen = vec![usize::MAX; groups];
+            (0..groups).map(|g| rows_of(&mut seen, g)).collect()
+        };
         let mut col_ptr = Vec::with_capacity(n + 1);
-        let mut row_idx = Vec::with_capacity(len);
-        let (mut kv, mut mv) = (Vec::with_capacity(len), Vec::with_capacity(len));
         col_ptr.push(0);
         for j in 0..n {
-            let rows = &body_rows[group_of[j]];
-            let ((kr, kx), (mr, mx)) = (column(k, j), column(m, j));
-            let (mut a, mut b) = (0, 0);
-            for &r in rows {
-                row_idx.push(r);
-                kv.push(match kr.get(a) == Some(&r) {
-                    true => {
+            col_ptr.push(col_ptr[j] + body_rows[group_of[j]].len());
+        }
+        let len = col_ptr[n];
+        let (mut row_idx, mut kv, mut mv) = (vec![0usize; len], vec![0.0; len], vec![0.0; len]);
+        // Columns `j0..` into their slices of the three arrays.
+        let fill = |j0: usize, rows_out: &mut [usize], k_out: &mut [f64], m_out: &mut [f64]| {
+            let mut at = 0;
+            let mut j = j0;
+            while at < rows_out.len() {
+                let rows = &body_rows[group_of[j]];
+                let ((kr, kx), (mr, mx)) = (column(k, j), column(m, j));
+                let (mut a, mut b) = (0, 0);
+                for &r in rows {
+                    rows_out[at] = r;
+                    if kr.get(a) == Some(&r) {
+                        k_out[at] = kx[a];
                         a += 1;
-                        kx[a - 1]
                     }
-                    false => 0.0,
-                });
-                mv.push(match mr.get(b) == Some(&r) {
-                    true => {
+                    if mr.get(b) == Some(&r) {
+                        m_out[at] = mx[b];
                         b += 1;
-                        mx[b - 1]
                     }
-                    false => 0.0,
-                });
+                    at += 1;
+                }
+                debug_assert_eq!((a, b), (kr.len(), mr.len()), "every entry kept");
+                j += 1;
             }
-            debug_assert_eq!((a, b), (kr.len(), mr.len()), "every entry kept");
-            col_ptr.push(row_idx.len());
+        };
+        if large {
+            let mut pieces = Vec::new();
+            let (mut rows_rest, mut k_rest, mut m_rest) =
+                (&mut row_idx[..], &mut kv[..], &mut mv[..]);
+            for j0 in (0..n).step_by(WIDEN_COLUMNS_AT_ONCE) {
+                let j1 = (j0 + WIDEN_COLUMNS_AT_ONCE).min(n);
+                let cut = col_ptr[j1] - col_ptr[j0];
+                let (r, rr) = std::mem::take(&mut rows_rest).split_at_mut(cut);
+                let (kk, kr) = std::mem::take(&mut k_rest).split_at_mut(cut);
+                let (mm, mr) = std::mem::take(&mut m_rest).split_at_mut(cut);
+                pieces.push((j0, r, kk, mm));
+                (rows_rest, k_rest, m_rest) = (rr, kr, mr);
+            }
+            pieces
+                .into_par_iter()
+                .for_each(|(j0, r, kk, mm)| fill(j0, r, kk, mm));
+        } else {
+            fill(0, &mut row_idx, &mut kv, &mut mv);
         }
         Pencil {
             n,
@@ -440,6 +471,12 @@ fn column(a: SparseColMatRef<'_, usize, f64>, j: usize) -> (&[usize], &[f64]) {
     let cp = a.col_ptr();
     (&a.row_idx()[cp[j]..cp[j + 1]], &a.val()[cp[j]..cp[j + 1]])
 }
+
+/// Stiffness entries from which the pencil is widened on every thread.
+const WIDEN_SHARED_FROM: usize = 1 << 18;
+
+/// Columns a thread widens at a time.
+const WIDEN_COLUMNS_AT_ONCE: usize = 2048;
 
 /// Which code computes an `LDLᵀ` ([`Pencil::ldlt_by`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

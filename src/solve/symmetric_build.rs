@@ -9,6 +9,7 @@
 //! is ever summed, so the result is symmetric bit for bit.
 
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 use nalgebra::Matrix6;
@@ -17,7 +18,7 @@ use nalgebra::Matrix6;
 /// pair `(a, b)` with `a ≤ b`; the block `(b, a)` is the transpose.
 #[derive(Debug, Default)]
 pub struct BodyBlocks {
-    index: HashMap<(usize, usize), usize>,
+    index: HashMap<(usize, usize), usize, BuildHasherDefault<PairHasher>>,
     blocks: Vec<((usize, usize), Matrix6<f64>)>,
 }
 
@@ -75,6 +76,36 @@ impl BodyBlocks {
             }
         }
         lower.into_full(n)
+    }
+}
+
+/// A multiply-and-rotate hash (the Firefox one) for body-pair keys: the
+/// keys are our own indices, not input an attacker picks, and the default
+/// SipHash cost more than the block sums themselves on a lattice of
+/// 50 000 connections. The blocks keep their insertion order, so the
+/// result does not depend on the hash.
+#[derive(Debug, Default)]
+struct PairHasher(u64);
+
+impl Hasher for PairHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.add(u64::from(b));
+        }
+    }
+
+    fn write_usize(&mut self, i: usize) {
+        self.add(i as u64);
+    }
+}
+
+impl PairHasher {
+    fn add(&mut self, word: u64) {
+        self.0 = (self.0.rotate_left(5) ^ word).wrapping_mul(0x517c_c1b7_2722_0a95);
     }
 }
 

@@ -60,6 +60,23 @@ pub struct LanczosProblem<'a> {
     pub m_norm: f64,
 }
 
+#[cfg(test)]
+impl<'a> LanczosProblem<'a> {
+    /// The problem of an assembled system on `factor`, with its norms.
+    pub(crate) fn of_system(
+        sys: &'a super::sparse_assembly::SparseSystem,
+        factor: &'a ShiftedFactor,
+    ) -> LanczosProblem<'a> {
+        LanczosProblem {
+            k: &sys.stiffness,
+            m: &sys.mass,
+            factor,
+            k_norm: super::sparse_assembly::norm_one(&sys.stiffness),
+            m_norm: super::sparse_assembly::norm_one(&sys.mass),
+        }
+    }
+}
+
 /// Backward error below which a pair is accepted.
 pub const RESIDUAL_TOLERANCE: f64 = 1e-10;
 

@@ -473,13 +473,7 @@ mod tests {
         };
         let scale = diagonal_ratio_max(&sys);
         let far_factor = pencil.factor_llt(&symbolic, -1e-6 * scale).unwrap();
-        let far = LanczosProblem {
-            k: &sys.stiffness,
-            m: &sys.mass,
-            factor: &far_factor,
-            k_norm: norm_one(&sys.stiffness),
-            m_norm: norm_one(&sys.mass),
-        };
+        let far = LanczosProblem::of_system(&sys, &far_factor);
         let ((_, _, sigma), local) =
             split_shift(at.clone(), below, &far, 20).expect("a split shift");
         // Every mode under the shift, and only those: the six local ones

@@ -193,7 +193,7 @@ mod tests {
     use crate::model::synthetic::lattice;
     use crate::solve::partial::{diagonal_ratio_max, solve_selected, Selection, SolverChoice};
     use crate::solve::shifts::guessed_shift;
-    use crate::solve::sparse_assembly::{assemble_sparse, norm_one};
+    use crate::solve::sparse_assembly::assemble_sparse;
 
     #[test]
     fn the_early_sturm_count_matches_the_lowest_modes_and_a_band_solve() {
@@ -209,13 +209,7 @@ mod tests {
         let (factor, start, _) = guessed_shift(&model, &sys, &pencil, &symbolic)
             .near()
             .unwrap();
-        let problem = LanczosProblem {
-            k: &sys.stiffness,
-            m: &sys.mass,
-            factor: &factor,
-            k_norm: norm_one(&sys.stiffness),
-            m_norm: norm_one(&sys.mass),
-        };
+        let problem = LanczosProblem::of_system(&sys, &factor);
         let check = SturmCheck {
             pencil: &pencil,
             symbolic: &symbolic,

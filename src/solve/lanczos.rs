@@ -444,8 +444,8 @@ impl Pending {
         let mut on_locked = Mat::<f64>::zeros(locked.v.ncols(), b);
         let mut on_space = Mat::<f64>::zeros(k, b);
         on_locked += project_out(&mut self.w, locked.v.as_ref(), locked.mv.as_ref());
-        // Full passes over the space still to come before the check below:
-        // two where the first is not known.
+        // Passes over the space made so far, the known coefficients' the
+        // first: with none known, two full passes come before the check.
         let mut passes = 1;
         match known.filter(|c| c.from + c.t.nrows() == k && c.t.ncols() == b) {
             // The locked vectors are M-orthogonal to the space, so taking
@@ -671,11 +671,11 @@ impl Space {
         x: faer::MatRef<'_, f64>,
     ) -> Mat<f64> {
         let len = self.len;
-        let newest = tall_transpose_times(self.newest_mv.as_ref(), x);
+        let newest = || tall_transpose_times(self.newest_mv.as_ref(), x);
         match &self.previous_mv {
-            _ if from == self.newest => newest,
+            _ if from == self.newest => newest(),
             Some((start, mv)) if from == *start && start + mv.ncols() == self.newest => {
-                let older = tall_transpose_times(mv.as_ref(), x);
+                let (older, newest) = (tall_transpose_times(mv.as_ref(), x), newest());
                 let mut cols = Mat::<f64>::zeros(len - from, x.ncols());
                 cols.as_mut()
                     .subrows_mut(0, older.nrows())

@@ -793,6 +793,28 @@ mod tests {
     }
 
     #[test]
+    fn the_pencil_widened_on_two_threads_equals_the_one_widened_on_one() {
+        let sys = assemble_sparse(&lattice(80, 80, true)).unwrap();
+        assert!(
+            sys.stiffness.compute_nnz() >= WIDEN_SHARED_FROM,
+            "the premise: a pencil widened on every thread"
+        );
+        let on = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| Pencil::of_system(&sys))
+        };
+        let (one, two) = (on(1), on(2));
+        assert_eq!(one.col_ptr, two.col_ptr);
+        assert_eq!(one.row_idx, two.row_idx);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&one.k), bits(&two.k));
+        assert_eq!(bits(&one.m), bits(&two.m));
+    }
+
+    #[test]
     fn our_ldlt_fails_on_a_zero_pivot_as_the_librarys_does() {
         // The lowest eigenvalue of a single tile's pencil is a shift with
         // a zero pivot to rounding only, so a structurally zero one is

@@ -442,9 +442,11 @@ impl Pencil {
     }
 }
 
-/// The negative pivots of a supernodal `LDLᵀ` (`None` at a zero or
-/// non-finite one: the shift is an eigenvalue to rounding).
-fn negative_pivots(symbolic: &SymbolicCholesky<usize>, l: &[f64]) -> Option<usize> {
+/// The negative pivots of a supernodal `LDLᵀ` of `K − σ M` (the values
+/// from [`Pencil::ldlt_by`]): how many eigenvalues lie below σ, by
+/// Sylvester's inertia. `None` at a zero or non-finite pivot (σ is an
+/// eigenvalue to rounding) or for a simplicial analysis.
+pub fn negative_pivots(symbolic: &SymbolicCholesky<usize>, l: &[f64]) -> Option<usize> {
     let SymbolicCholeskyRaw::Supernodal(sn) = symbolic.raw() else {
         return None;
     };
@@ -847,83 +849,6 @@ mod tests {
         for code in [LdltCode::Faer, LdltCode::Ours, LdltCode::OursSideBySide] {
             let factor = pool.install(|| pencil.ldlt_by(&symbolic, 0.0, code));
             assert!(factor.is_none(), "{code:?} factored a zero pivot");
-        }
-    }
-
-    /// A symmetric Matrix Market file of `tests/data` (coordinate, lower
-    /// triangle) in full symmetric storage.
-    fn matrix_market(name: &str) -> SparseColMat<usize, f64> {
-        let path = format!(
-            "{}/tests/data/harwell_boeing/{name}",
-            env!("CARGO_MANIFEST_DIR")
-        );
-        let text = std::fs::read_to_string(path).unwrap();
-        let mut lines = text.lines().filter(|l| !l.starts_with('%'));
-        let n: usize = lines
-            .next()
-            .unwrap()
-            .split_whitespace()
-            .next()
-            .unwrap()
-            .parse()
-            .unwrap();
-        let mut triplets = Vec::new();
-        for line in lines {
-            let f: Vec<&str> = line.split_whitespace().collect();
-            let (i, j): (usize, usize) = (f[0].parse().unwrap(), f[1].parse().unwrap());
-            let v: f64 = f[2].parse().unwrap();
-            triplets.push(faer::sparse::Triplet::new(i - 1, j - 1, v));
-            if i != j {
-                triplets.push(faer::sparse::Triplet::new(j - 1, i - 1, v));
-            }
-        }
-        SparseColMat::try_new_from_triplets(n, n, &triplets).unwrap()
-    }
-
-    #[test]
-    fn our_ldlt_counts_the_harwell_boeing_frame_as_the_library_and_a_dense_solve_do() {
-        // BCSSTK01/BCSSTM01 (SuiteSparse collection): a frame modelled by
-        // others, its pattern ordered by minimum degree on coordinates (no
-        // body blocks). Its 24 finite eigenvalues, by a dense route.
-        let (k, m) = (matrix_market("bcsstk01.mtx"), matrix_market("bcsstm01.mtx"));
-        let dense = |a: &SparseColMat<usize, f64>| {
-            let a = a.to_dense();
-            nalgebra::DMatrix::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)])
-        };
-        let (kd, md) = (dense(&k), dense(&m));
-        let l_inv = kd.clone().cholesky().unwrap().l().try_inverse().unwrap();
-        let c = &l_inv * md * l_inv.transpose();
-        let mu = nalgebra::SymmetricEigen::new(0.5 * (&c + c.transpose())).eigenvalues;
-        let top = mu.iter().copied().fold(0.0, f64::max);
-        let mut lambda: Vec<f64> = mu
-            .iter()
-            .filter(|&&x| x > 1e-12 * top)
-            .map(|x| 1.0 / x)
-            .collect();
-        lambda.sort_by(f64::total_cmp);
-        assert_eq!(lambda.len(), 24);
-        let pencil = Pencil::new(&k, &m);
-        let symbolic = pencil.analyse().unwrap();
-        for (shift, below) in [
-            (0.5 * lambda[0], 0),
-            (0.5 * (lambda[9] + lambda[10]), 10),
-            (2.0 * lambda[23], 24),
-        ] {
-            let library = pencil.ldlt_by(&symbolic, shift, LdltCode::Faer).unwrap();
-            let scale = library.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-            for code in [LdltCode::Ours, LdltCode::OursSideBySide] {
-                let ours = pencil.ldlt_by(&symbolic, shift, code).unwrap();
-                let diff = ours
-                    .iter()
-                    .zip(&library)
-                    .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-                assert!(diff <= 1e-10 * scale, "{code:?}: {diff:e} of {scale:e}");
-                assert_eq!(
-                    negative_pivots(&symbolic, &ours),
-                    Some(below),
-                    "{code:?} at {shift}"
-                );
-            }
         }
     }
 

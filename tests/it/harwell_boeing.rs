@@ -8,7 +8,7 @@
 
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 use modescope::solve::lanczos::{lowest_pairs, LanczosProblem, RESIDUAL_TOLERANCE};
-use modescope::solve::shifted::Pencil;
+use modescope::solve::shifted::{negative_pivots, LdltCode, Pencil};
 use modescope::solve::sparse_assembly::{norm_one, sparse_matvec};
 use nalgebra::{DMatrix, SymmetricEigen};
 
@@ -77,8 +77,9 @@ fn dense_reference(k: &DMatrix<f64>, m: &DMatrix<f64>) -> Vec<f64> {
     lambda
 }
 
-#[test]
-fn bcsstk01_lowest_modes_match_an_independent_dense_solve_and_the_counts() {
+/// BCSSTK01/BCSSTM01: its finite eigenvalues by the dense route, and its
+/// `K` and `M` in sparse full storage.
+fn frame() -> (Vec<f64>, SparseColMat<usize, f64>, SparseColMat<usize, f64>) {
     let (k_dense, m_dense) = (
         read_symmetric("bcsstk01.mtx"),
         read_symmetric("bcsstm01.mtx"),
@@ -87,7 +88,12 @@ fn bcsstk01_lowest_modes_match_an_independent_dense_solve_and_the_counts() {
     // Massless rotations carry no modes: one finite eigenvalue per
     // massive coordinate.
     assert_eq!(reference.len(), 24);
-    let (k, m) = (to_sparse(&k_dense), to_sparse(&m_dense));
+    (reference, to_sparse(&k_dense), to_sparse(&m_dense))
+}
+
+#[test]
+fn bcsstk01_lowest_modes_match_an_independent_dense_solve_and_the_counts() {
+    let (reference, k, m) = frame();
     let pencil = Pencil::new(&k, &m);
     let symbolic = pencil.analyse().unwrap();
     let factor = pencil.factor_llt(&symbolic, -1e-3 * reference[0]).unwrap();
@@ -128,4 +134,36 @@ fn bcsstk01_lowest_modes_match_an_independent_dense_solve_and_the_counts() {
     assert_eq!(count(0.5 * reference[0]), 0);
     assert_eq!(count(0.5 * (reference[9] + reference[10])), 10);
     assert_eq!(count(2.0 * reference[23]), 24);
+}
+
+#[test]
+fn our_ldlt_counts_the_frame_as_the_library_and_the_dense_solve_do() {
+    // Our supernodal `LDLᵀ` on a frame modelled by others, its pattern
+    // ordered by minimum degree on coordinates (no body blocks): its values
+    // equal faer's, on one thread and side by side, and its negative pivots
+    // give the dense solve's counts below, between and above the modes.
+    let (lambda, k, m) = frame();
+    let pencil = Pencil::new(&k, &m);
+    let symbolic = pencil.analyse().unwrap();
+    for (shift, below) in [
+        (0.5 * lambda[0], 0),
+        (0.5 * (lambda[9] + lambda[10]), 10),
+        (2.0 * lambda[23], 24),
+    ] {
+        let library = pencil.ldlt_by(&symbolic, shift, LdltCode::Faer).unwrap();
+        let scale = library.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        for code in [LdltCode::Ours, LdltCode::OursSideBySide] {
+            let ours = pencil.ldlt_by(&symbolic, shift, code).unwrap();
+            let diff = ours
+                .iter()
+                .zip(&library)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            assert!(diff <= 1e-10 * scale, "{code:?}: {diff:e} of {scale:e}");
+            assert_eq!(
+                negative_pivots(&symbolic, &ours),
+                Some(below),
+                "{code:?} at {shift}"
+            );
+        }
+    }
 }

@@ -16,7 +16,7 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use serde_json::{Map, Value};
 
 use super::error::Problem;
-use super::json_read::{kind_of, number, numbers, Problems};
+use super::json_read::{kind_of, number, numbers, under, Problems};
 use super::stiffness::{RigidKind, StiffnessForm};
 
 /// The spec's form words (§1, "Stiffness forms").
@@ -695,14 +695,7 @@ impl FormText {
             FormText::Form(f) => f.check(path, out),
             FormText::Unreadable { problems, .. } => {
                 for p in problems {
-                    let full = if p.path.is_empty() {
-                        path.to_string()
-                    } else if p.path.starts_with('[') {
-                        format!("{path}{}", p.path)
-                    } else {
-                        at(path, &p.path)
-                    };
-                    out.push(&full, p.message.clone());
+                    out.push(&under(path, &p.path), p.message.clone());
                 }
                 None
             }

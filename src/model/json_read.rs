@@ -21,6 +21,38 @@ impl Problems {
     }
 }
 
+/// The value of `check`, run with paths relative to a field (`""`, `[1]`,
+/// `diagonal[0]`), its problems recorded under the field's own path, which
+/// is written only if there is one: a large model checks hundreds of
+/// thousands of fields, nearly all of them good.
+pub fn checked_at<T>(
+    path: impl FnOnce() -> String,
+    out: &mut Problems,
+    check: impl FnOnce(&mut Problems) -> T,
+) -> T {
+    let mut own = Problems::default();
+    let value = check(&mut own);
+    if !own.0.is_empty() {
+        let path = path();
+        for p in own.0 {
+            out.push(&under(&path, &p.path), p.message);
+        }
+    }
+    value
+}
+
+/// A path relative to a field (`""`, `[1]`, `diagonal[0]`) under the
+/// field's own path.
+pub fn under(path: &str, relative: &str) -> String {
+    if relative.is_empty() {
+        path.to_string()
+    } else if relative.starts_with('[') || path.is_empty() {
+        format!("{path}{relative}")
+    } else {
+        format!("{path}.{relative}")
+    }
+}
+
 /// A square array of arrays of finite numbers of one of the given sizes.
 pub fn parse_square(
     v: &Value,
@@ -79,12 +111,17 @@ pub fn numbers(v: &Value, path: &str, out: &mut Problems) -> Option<Vec<f64>> {
         );
         return None;
     };
+    // The element's path is written only for a problem: a large model
+    // holds hundreds of thousands of numbers, nearly all of them good.
     let mut ok = true;
     let mut xs = Vec::with_capacity(arr.len());
     for (i, x) in arr.iter().enumerate() {
-        match number(x, &format!("{path}[{i}]"), out) {
-            Some(x) => xs.push(x),
-            None => ok = false,
+        match x.as_f64() {
+            Some(x) if x.is_finite() => xs.push(x),
+            _ => {
+                ok = false;
+                number(x, &format!("{path}[{i}]"), out);
+            }
         }
     }
     ok.then_some(xs)

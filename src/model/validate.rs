@@ -8,7 +8,7 @@ use nalgebra::{Matrix3, Vector3};
 use serde_json::Value;
 
 use super::error::ModelError;
-use super::json_read::{kind_of, numbers, parse_square, Problems};
+use super::json_read::{checked_at, kind_of, numbers, parse_square, Problems};
 use super::names::{check_unknown_keys, closest, name_subjects};
 use super::raw::{RawBody, RawConnection, RawModel, MODEL_FORMAT};
 use super::stiffness::StiffnessForm;
@@ -142,31 +142,36 @@ fn check_bodies(raw: &RawModel, out: &mut Problems) -> Option<Vec<Body>> {
         name.trim().is_empty() || name == "ground"
     });
     let check = |i: usize, b: &RawBody, out: &mut Problems| {
-        let p = format!("bodies[{i}]");
+        // Paths are written only for a problem.
+        let p = || format!("bodies[{i}]");
         if b.name.trim().is_empty() {
-            out.push(&format!("{p}.name"), "name must not be empty");
+            out.push(&format!("{}.name", p()), "name must not be empty");
         } else if b.name == "ground" {
             out.push(
-                &format!("{p}.name"),
+                &format!("{}.name", p()),
                 "`ground` is reserved for the fixed floor",
             );
         } else if let Some(j) = earlier[i] {
             out.push(
-                &format!("{p}.name"),
+                &format!("{}.name", p()),
                 format!("duplicate body name `{}` (also bodies[{j}])", b.name),
             );
         }
         if !(b.mass.is_finite() && b.mass > 0.0) {
             out.push(
-                &format!("{p}.mass"),
+                &format!("{}.mass", p()),
                 format!("mass must be positive and finite, found {}", b.mass),
             );
         }
-        finite3(&b.com, || format!("{p}.com"), out);
-        let inertia = check_inertia(&b.inertia, &format!("{p}.inertia"), out);
+        finite3(&b.com, || format!("{}.com", p()), out);
+        let inertia = checked_at(
+            || format!("{}.inertia", p()),
+            out,
+            |own| check_inertia(&b.inertia, "", own),
+        );
         let mut surfaces = Vec::new();
         for (s_i, s) in b.surfaces.iter().enumerate() {
-            let sp = |field: &str| format!("{p}.surfaces[{s_i}].{field}");
+            let sp = |field: &str| format!("{}.surfaces[{s_i}].{field}", p());
             let ok = finite3(&s.center, || sp("center"), out)
                 & finite3(&s.half_u, || sp("half_u"), out)
                 & finite3(&s.half_v, || sp("half_v"), out);
@@ -261,12 +266,13 @@ fn check_connections(
         name.trim().is_empty()
     });
     let check = |i: usize, c: &RawConnection, out: &mut Problems| {
-        let p = format!("connections[{i}]");
+        // Paths are written only for a problem.
+        let p = || format!("connections[{i}]");
         if c.name.trim().is_empty() {
-            out.push(&format!("{p}.name"), "name must not be empty");
+            out.push(&format!("{}.name", p()), "name must not be empty");
         } else if let Some(j) = earlier[i] {
             out.push(
-                &format!("{p}.name"),
+                &format!("{}.name", p()),
                 format!(
                     "duplicate connection name `{}` (also connections[{j}])",
                     c.name
@@ -287,7 +293,7 @@ fn check_connections(
                         .map(|n| format!(" (did you mean `{n}`?)"))
                         .unwrap_or_default();
                     out.push(
-                        &format!("{p}.bodies[{k}]"),
+                        &format!("{}.bodies[{k}]", p()),
                         format!(
                             "connection `{}` refers to unknown body `{name}`{hint}",
                             c.name
@@ -298,24 +304,24 @@ fn check_connections(
         }
         if ends_ok && c.bodies[0] == c.bodies[1] {
             out.push(
-                &format!("{p}.bodies"),
+                &format!("{}.bodies", p()),
                 format!("connection `{}` joins `{}` to itself", c.name, c.bodies[0]),
             );
         }
-        let point_ok = finite3(&c.point, || format!("{p}.point"), out);
+        let point_ok = finite3(&c.point, || format!("{}.point", p()), out);
         if let Some(eta) = c.loss_factor {
             if !(eta.is_finite() && eta >= 0.0) {
                 out.push(
-                    &format!("{p}.loss_factor"),
+                    &format!("{}.loss_factor", p()),
                     format!("a loss factor must be finite and ≥ 0 (elastomers 0.1–0.3, bolted steel 0.001–0.01), found {eta}"),
                 );
             }
         }
-        let sp = format!("{p}.stiffness");
-        let form = c.stiffness.check(&sp, out);
+        let sp = || format!("{}.stiffness", p());
+        let form = checked_at(sp, out, |own| c.stiffness.check("", own));
         if let Some(f) = &form {
             if let Err(e) = f.effective() {
-                out.push(&sp, e);
+                out.push(&sp(), e);
             }
         }
         match (form, ends_ok, point_ok) {
@@ -465,9 +471,13 @@ mod tests {
         conns[2400]["bodies"][0] = "nowhere".into();
         conns[1700]["name"] = conns[10]["name"].clone();
         conns[5]["stiffness"]["diagonal"][0] = (-1.0).into();
+        // Paths inside a field, written only once a problem is found.
+        conns[7]["stiffness"] = serde_json::json!({"series": [{"diagonal": [1, 2, 3]}, {"axial": -4, "direction": [0, 0, 1]}]});
         let bodies = raw["bodies"].as_array_mut().unwrap();
         bodies[1450]["mass"] = (-1.0).into();
         bodies[300]["name"] = bodies[2]["name"].clone();
+        bodies[1460]["inertia"][1] = "heavy".into();
+        bodies[1470]["inertia"] = serde_json::json!([[1, 0, 0], [0, 1], [0, 0, 1]]);
         let err = crate::model::parse(&raw.to_string(), "big.json").unwrap_err();
         let crate::model::ModelError::Invalid { problems, .. } = err else {
             panic!("{err}")
@@ -478,7 +488,10 @@ mod tests {
             [
                 "bodies[300].name",
                 "bodies[1450].mass",
+                "bodies[1460].inertia[1]",
+                "bodies[1470].inertia[1]",
                 "connections[5].stiffness.diagonal[0]",
+                "connections[7].stiffness.series[1].axial",
                 // The connections of the renamed body 300.
                 "connections[599].bodies[0]",
                 "connections[600].bodies[0]",
@@ -492,6 +505,6 @@ mod tests {
             "{}",
             problems[0].message
         );
-        assert!(problems[6].message.contains("also connections[10]"));
+        assert!(problems[9].message.contains("also connections[10]"));
     }
 }

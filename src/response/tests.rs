@@ -459,10 +459,10 @@ fn input_power_equals_dissipated_power_at_every_frequency() {
             for conn in &conns {
                 let c = &m.connections[conn.index];
                 let mut d = [c64::new(0.0, 0.0); 6];
-                for (body, sign, g) in &conn.sides {
+                for (body, sign, g) in conn.maps() {
                     for (i, di) in d.iter_mut().enumerate() {
                         for k in 0..6 {
-                            *di += q[6 * body + k] * g[(i, k)] * *sign;
+                            *di += q[6 * body + k] * g[(i, k)] * sign;
                         }
                     }
                 }

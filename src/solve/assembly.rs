@@ -32,25 +32,68 @@ pub struct ActiveConnection {
     pub index: usize,
     /// The stiffness in global axes at the point (after the floor rule).
     pub stiffness: EffectiveStiffness,
-    /// Sides with their 6×6 maps and sign (+1 for `a`, −1 for `b`).
-    pub sides: Vec<(usize, f64, Matrix6<f64>)>,
+    /// The bodies it acts on (one for a connection to the ground).
+    pub sides: Vec<Side>,
+}
+
+/// One body a connection acts on. The lever arm is kept, not its 6×6 map
+/// (40 bytes instead of 300: a model of 50 000 connections holds them
+/// through the whole solve, and its memory is written fresh).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Side {
+    /// The body's index.
+    pub body: usize,
+    /// +1 for the connection's body `a`, −1 for `b`.
+    pub sign: f64,
+    /// The connection's point less the body's centre of mass, m.
+    pub arm: Vector3<f64>,
+}
+
+impl Side {
+    /// The side of `body` (centre of mass `com`, m) for a connection at
+    /// `point` (m).
+    pub fn new(body: usize, sign: f64, point: &Vector3<f64>, com: &Vector3<f64>) -> Side {
+        Side {
+            body,
+            sign,
+            arm: point - com,
+        }
+    }
+
+    /// [`point_map`] of the side: `[I, −[s]×; 0, I]`, s the arm.
+    pub fn map(&self) -> Matrix6<f64> {
+        let mut g = Matrix6::identity();
+        g.fixed_view_mut::<3, 3>(0, 3).copy_from(&self.lever());
+        g
+    }
+
+    /// The map's upper right block `−[s]×` (m): the translation at the
+    /// point per radian of the body's rotation.
+    fn lever(&self) -> Matrix3<f64> {
+        -self.arm.cross_matrix()
+    }
 }
 
 impl ActiveConnection {
+    /// Each side's body, sign and 6×6 map ([`Side::map`]).
+    pub fn maps(&self) -> impl Iterator<Item = (usize, f64, Matrix6<f64>)> + '_ {
+        self.sides.iter().map(|s| (s.body, s.sign, s.map()))
+    }
+
     /// Relative motion `d = [Δu; Δr]` of this connection for coordinates `q`.
     pub fn relative_motion(&self, q: &[f64]) -> SMatrix<f64, 6, 1> {
-        // Every map is `point_map`'s `[I, −[s]×; 0, I]`: only its upper
-        // right block multiplies (9 products a side instead of 36; the
-        // mode descriptions call this for every connection and mode).
+        // Every map is `[I, −[s]×; 0, I]`: only its upper right block
+        // multiplies (9 products a side instead of 36; the mode
+        // descriptions call this for every connection and mode).
         let (mut du, mut dr) = (Vector3::zeros(), Vector3::zeros());
-        for (body, sign, g) in &self.sides {
-            let qb = &q[6 * body..6 * body + 6];
+        for side in &self.sides {
+            let qb = &q[6 * side.body..6 * side.body + 6];
             let (u, r) = (
                 Vector3::new(qb[0], qb[1], qb[2]),
                 Vector3::new(qb[3], qb[4], qb[5]),
             );
-            du += (u + g.fixed_view::<3, 3>(0, 3) * r) * *sign;
-            dr += r * *sign;
+            du += (u + side.lever() * r) * side.sign;
+            dr += r * side.sign;
         }
         SMatrix::<f64, 6, 1>::new(du.x, du.y, du.z, dr.x, dr.y, dr.z)
     }
@@ -92,7 +135,7 @@ pub fn active_connections(model: &Model) -> Result<Vec<ActiveConnection>, SolveE
             let mut sides = Vec::with_capacity(2);
             for (body, sign) in [(c.body_a, 1.0), (c.body_b, -1.0)] {
                 if let Some(i) = body {
-                    sides.push((i, sign, point_map(&c.point, &model.bodies[i].com)));
+                    sides.push(Side::new(i, sign, &c.point, &model.bodies[i].com));
                 }
             }
             ActiveConnection {
@@ -149,10 +192,10 @@ pub fn body_mass(mass_kg: f64, inertia: &Matrix3<f64>) -> Matrix6<f64> {
 
 /// Adds `Gaᵀ K Gb` blocks of one connection into a global matrix.
 pub fn add_connection(target: &mut Mat<f64>, conn: &ActiveConnection, k: &Matrix6<f64>) {
-    for (ba, sa, ga) in &conn.sides {
-        let left = ga.transpose() * k * *sa;
-        for (bb, sb, gb) in &conn.sides {
-            let block = left * gb * *sb;
+    for (ba, sa, ga) in conn.maps() {
+        let left = ga.transpose() * k * sa;
+        for (bb, sb, gb) in conn.maps() {
+            let block = left * gb * sb;
             for i in 0..6 {
                 for j in 0..6 {
                     target[(6 * ba + i, 6 * bb + j)] += block[(i, j)];
@@ -189,7 +232,7 @@ pub fn assemble(model: &Model) -> Result<Assembly, SolveError> {
     }
     let mut constraints = Mat::<f64>::zeros(m_rows, n);
     for &(ci, first, count) in &blocks {
-        for (body, sign, g) in &connections[ci].sides {
+        for (body, sign, g) in connections[ci].maps() {
             for r in 0..count {
                 for c in 0..6 {
                     constraints[(first + r, 6 * body + c)] += g[(r, c)] * sign;
@@ -229,9 +272,9 @@ mod tests {
             .map(|i| ((i * 7919) % 13) as f64 * 0.1 - 0.6)
             .collect();
         let mut general = SMatrix::<f64, 6, 1>::zeros();
-        for (body, sign, g) in &link.sides {
+        for (body, sign, g) in link.maps() {
             general +=
-                g * SMatrix::<f64, 6, 1>::from_column_slice(&q[6 * body..6 * body + 6]) * *sign;
+                g * SMatrix::<f64, 6, 1>::from_column_slice(&q[6 * body..6 * body + 6]) * sign;
         }
         assert!((link.relative_motion(&q) - general).norm() < 1e-15 * general.norm().max(1.0));
         // A small rigid motion of both bodies together strains nothing.

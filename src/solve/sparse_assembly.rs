@@ -102,12 +102,12 @@ pub fn assemble_sparse(model: &Model) -> Result<SparseSystem, SparseAssemblyErro
     // thread, so the sums are the same bit for bit either way.
     let blocks_of = |conn: &ActiveConnection| {
         let mut out = Vec::with_capacity(3);
-        for (ba, sa, ga) in &conn.sides {
-            let left = ga.transpose() * conn.stiffness.k * *sa;
-            for (bb, sb, gb) in &conn.sides {
+        for (ba, sa, ga) in conn.maps() {
+            let left = ga.transpose() * conn.stiffness.k * sa;
+            for (bb, sb, gb) in conn.maps() {
                 // `BodyBlocks` keeps the pairs a ≤ b (the other is its transpose).
                 if ba <= bb {
-                    out.push((*ba, *bb, left * gb * *sb));
+                    out.push((ba, bb, left * gb * sb));
                 }
             }
         }
@@ -159,10 +159,11 @@ fn add_tie(
         .iter()
         .enumerate()
         .rev()
-        .find(|(_, (body, _, _))| (0..count).all(|k| ties[6 * body + k].is_none()))
+        .find(|(_, side)| (0..count).all(|k| ties[6 * side.body + k].is_none()))
         .map(|(s, _)| s)
         .ok_or(SparseAssemblyError::Redundant(conn.index))?;
-    let (slave, s_sign, gs) = &conn.sides[slave_side];
+    let side = &conn.sides[slave_side];
+    let (slave, s_sign, gs) = (side.body, side.sign, side.map());
     // P x_s = −(rest of the slave side + the other side) / sign_s.
     let p = DMatrix::from_fn(count, count, |i, j| gs[(i, j)]);
     let p_inv = p
@@ -174,7 +175,7 @@ fn add_tie(
         for c in count..6 {
             row.push((6 * slave + c, -gs[(r, c)]));
         }
-        for (s, (body, sign, g)) in conn.sides.iter().enumerate() {
+        for (s, (body, sign, g)) in conn.maps().enumerate() {
             if s == slave_side {
                 continue;
             }

@@ -293,8 +293,8 @@ fn records<T: serde::de::DeserializeOwned + Send>(texts: &[&str]) -> Option<Vec<
     use rayon::prelude::*;
     // Each record is written in its place (a collect into `Result` would
     // gather pieces and copy them into a growing list: a tenth of the
-    // read of a 10 000-body file), and taken out in place, as `Option`
-    // of a record is no larger than the record.
+    // read of a 10 000-body file), then moved once into a list of its
+    // final size.
     let read: Vec<Option<T>> = texts
         .par_iter()
         .with_min_len(PARALLEL_RECORDS)
@@ -303,7 +303,9 @@ fn records<T: serde::de::DeserializeOwned + Send>(texts: &[&str]) -> Option<Vec<
     if read.iter().any(Option::is_none) {
         return None;
     }
-    Some(read.into_iter().flatten().collect())
+    let mut records = Vec::with_capacity(read.len());
+    records.extend(read.into_iter().flatten());
+    Some(records)
 }
 
 /// Records a task of [`parse_parallel`] reads.

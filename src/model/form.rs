@@ -16,7 +16,7 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use serde_json::{Map, Value};
 
 use super::error::Problem;
-use super::json_read::{kind_of, number, numbers, under, Problems};
+use super::json_read::{at, kind_of, number, numbers, under, Problems};
 use super::stiffness::{RigidKind, StiffnessForm};
 
 /// The spec's form words (§1, "Stiffness forms").
@@ -99,14 +99,6 @@ pub enum FormText {
         /// itself, `diagonal[1]`, `series[0].rigid`).
         problems: Vec<Problem>,
     },
-}
-
-fn at(path: &str, key: &str) -> String {
-    if path.is_empty() {
-        key.to_string()
-    } else {
-        format!("{path}.{key}")
-    }
 }
 
 fn vec3(v: &Value, path: &str, out: &mut Problems) -> Option<[f64; 3]> {

@@ -46,10 +46,19 @@ pub fn checked_at<T>(
 pub fn under(path: &str, relative: &str) -> String {
     if relative.is_empty() {
         path.to_string()
-    } else if relative.starts_with('[') || path.is_empty() {
+    } else if relative.starts_with('[') {
         format!("{path}{relative}")
     } else {
-        format!("{path}.{relative}")
+        at(path, relative)
+    }
+}
+
+/// The path of field `key` of the object at `path` (`""`: the top).
+pub fn at(path: &str, key: &str) -> String {
+    if path.is_empty() {
+        key.to_string()
+    } else {
+        format!("{path}.{key}")
     }
 }
 

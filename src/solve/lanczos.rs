@@ -458,7 +458,7 @@ impl Pending {
             None => passes = 0,
         }
         let sq = |h: &Mat<f64>, j: usize| (0..h.nrows()).map(|i| h[(i, j)].powi(2)).sum::<f64>();
-        self.mw = mass_times(p.m, &self.w);
+        self.mw = sparse_times(p.m, &self.w);
         loop {
             let again_locked = project_out(&mut self.w, locked.v.as_ref(), locked.mv.as_ref());
             subtract_combination(&mut self.mw, locked.mv.as_ref(), again_locked.as_ref());
@@ -470,7 +470,7 @@ impl Pending {
             on_locked += &again_locked;
             on_space += &again_space;
             passes += 1;
-            self.mw = mass_times(p.m, &self.w);
+            self.mw = sparse_times(p.m, &self.w);
             if passes < 2 {
                 continue;
             }
@@ -686,7 +686,7 @@ impl Space {
                 cols
             }
             _ => {
-                let mx = mass_times(p.m, &x.to_owned());
+                let mx = sparse_times(p.m, &x.to_owned());
                 tall_transpose_times(self.v.get(.., from..len), mx.as_ref())
             }
         }
@@ -773,12 +773,6 @@ impl Space {
         self.len = keep;
         self.blocks = 0;
     }
-}
-
-/// `M w` ([`sparse_times`]: a few columns per pass over `M`, shared
-/// between threads for a large block).
-fn mass_times(m: &SparseColMat<usize, f64>, w: &Mat<f64>) -> Mat<f64> {
-    sparse_times(m, w)
 }
 
 /// `wᵀ (M w)`, symmetrised.

@@ -431,6 +431,10 @@ impl Pending {
     /// the space keeps no `M V` (half its memory), and `M w`, a product
     /// with the block-diagonal mass of a few columns, is kept up to date
     /// from pass to pass.
+    ///
+    /// A second pass that finds only rounding is not subtracted
+    /// ([`ROUNDING_LEFT_MAX`]): the subtraction reads the whole space again,
+    /// and the block then joins it orthogonal to that level, measured.
     fn project_known(
         &mut self,
         p: &LanczosProblem<'_>,
@@ -466,6 +470,14 @@ impl Pending {
                 0 => Mat::<f64>::zeros(0, b),
                 _ => tall_transpose_times(v, self.mw.as_ref()),
             };
+            if passes == 1 && k > 0 {
+                let g = gram(self.w.as_ref(), self.mw.as_ref());
+                if only_rounding(&again_space, &g) {
+                    on_locked += &again_locked;
+                    self.gram = g;
+                    break;
+                }
+            }
             subtract_combination(&mut self.w, v, again_space.as_ref());
             on_locked += &again_locked;
             on_space += &again_space;
@@ -521,6 +533,33 @@ impl Pending {
             })
             .collect()
     }
+}
+
+/// The most a block may keep of the space, relative to its own norm, and
+/// join it without the second pass's subtraction. The block's directions
+/// are `w U Λ^(-1/2)` from the eigenpairs `(Λ, U)` of its Gram matrix, so
+/// each keeps of the space at most `‖H‖ / √λ_min` (`H = Vᵀ M w`, what
+/// the pass found), and that is what is compared. Four orders above the
+/// rounding of a pass, five below `√ε ≈ 1.5·10⁻⁸`, where Lanczos starts to
+/// repeat converged pairs (Parlett & Scott 1979); an unsubtracted block
+/// makes the next one's known pass leave more, so the two alternate.
+/// Measured on the 10 000-tile lattice (20 modes): the bound lies at
+/// 10⁻¹⁴–10⁻¹¹ and 11 of 19 blocks join unsubtracted; over 12 interleaved
+/// runs the whole process took 1.31 s of processor time against 1.35 s,
+/// and 40 ms less wall time (median of the pairs); the free optical table
+/// with its nine mechanisms leaves 10⁻⁸–10⁻⁵ and keeps every subtraction.
+const ROUNDING_LEFT_MAX: f64 = 1e-12;
+
+/// Whether the coefficients `h` of a block on the space hold only rounding
+/// for every direction of the block, whose Gram matrix is `g`
+/// ([`ROUNDING_LEFT_MAX`]).
+fn only_rounding(h: &Mat<f64>, g: &Mat<f64>) -> bool {
+    let Ok(evd) = g.self_adjoint_eigen(Side::Lower) else {
+        return false;
+    };
+    let least = evd.S()[0];
+    let h_norm = h.norm_l2();
+    least > 0.0 && h_norm <= ROUNDING_LEFT_MAX * least.sqrt()
 }
 
 /// `w ← w − V (Wᵀ w)`: removes from the columns of `w` their components
@@ -860,6 +899,53 @@ fn random(state: &mut u64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::synthetic::lattice;
+    use crate::solve::shifted::Pencil;
+    use crate::solve::shifts::guessed_shift;
+    use crate::solve::sparse_assembly::assemble_sparse;
+
+    #[test]
+    fn a_block_left_unsubtracted_keeps_of_the_space_only_rounding_and_the_space_stays_orthonormal()
+    {
+        let model = lattice(20, 20, true);
+        let sys = assemble_sparse(&model).unwrap();
+        let pencil = Pencil::of_system(&sys);
+        let symbolic = pencil.analyse().unwrap();
+        let (factor, start, _) = guessed_shift(&model, &sys, &pencil, &symbolic)
+            .near()
+            .unwrap();
+        let p = LanczosProblem::of_system(&sys, &factor);
+        let locked = Locked::new(&p, &[]);
+        let mut space = Space::new(p.k.ncols(), 120);
+        let mut pending = Pending::new(start_block(&p, 6, &start, &mut 1).unwrap());
+        pending.project(&p, &locked, &space);
+        let mut unsubtracted = 0;
+        for _ in 0..18 {
+            let added = space.append(&pending).unwrap();
+            let (images, coupling) = space.add_images(&p, added).unwrap();
+            pending = Pending::images(images);
+            pending.project_known(&p, &locked, &space, Some(coupling));
+            // What the block keeps of the space, by its own product.
+            let v = space.v.get(.., 0..space.len);
+            let h = tall_transpose_times(v, sparse_times(p.m, &pending.w).as_ref());
+            let least = pending.gram.self_adjoint_eigen(Side::Lower).unwrap().S()[0];
+            let kept = h.norm_l2() / least.sqrt();
+            assert!(kept <= 1.01 * ROUNDING_LEFT_MAX, "{kept:e}");
+            if kept > 1e-14 {
+                unsubtracted += 1;
+            }
+        }
+        // The saving is taken on this lattice, as on the large one.
+        assert!(unsubtracted >= 4, "{unsubtracted}");
+        let v = space.v.get(.., 0..space.len);
+        let mv = sparse_times(p.m, &v.to_owned());
+        let g = tall_transpose_times(v, mv.as_ref());
+        let off = (0..g.nrows())
+            .flat_map(|i| (0..g.ncols()).map(move |j| (i, j)))
+            .map(|(i, j)| (g[(i, j)] - if i == j { 1.0 } else { 0.0 }).abs())
+            .fold(0.0, f64::max);
+        assert!(off < 1e-11, "{off:e}");
+    }
 
     #[test]
     fn a_space_holds_more_than_a_cycle_and_the_budget_counts_cycles_of_one_span() {

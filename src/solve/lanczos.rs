@@ -544,9 +544,10 @@ impl Pending {
 /// repeat converged pairs (Parlett & Scott 1979); an unsubtracted block
 /// makes the next one's known pass leave more, so the two alternate.
 /// Measured on the 10 000-tile lattice (20 modes): the bound lies at
-/// 10⁻¹⁴–10⁻¹¹ and 11 of 19 blocks join unsubtracted; over 12 interleaved
-/// runs the whole process took 1.31 s of processor time against 1.35 s,
-/// and 40 ms less wall time (median of the pairs); the free optical table
+/// 10⁻¹⁴–10⁻¹¹ and 11 of 19 blocks join unsubtracted; in a quick minute
+/// of the machine, over 12 interleaved runs, the whole process took 1.31 s
+/// of processor time against 1.35 s and 40 ms less wall time (median of
+/// the pairs), in a slow one 1.68 s against 1.72 s. The free optical table
 /// with its nine mechanisms leaves 10⁻⁸–10⁻⁵ and keeps every subtraction.
 const ROUNDING_LEFT_MAX: f64 = 1e-12;
 

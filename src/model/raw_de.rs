@@ -9,8 +9,10 @@
 //! into `extra`, with the derive's messages (`missing field`, `duplicate
 //! field`) so that errors read as before.
 
+use std::borrow::Cow;
 use std::fmt;
 use std::marker::PhantomData;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use serde::de::{self, Deserializer, MapAccess, Visitor};
 use serde::Deserialize;
@@ -43,12 +45,46 @@ fn required<T, E: de::Error>(slot: Option<T>, key: &'static str) -> Result<T, E>
 /// key keeps its last value, as a JSON object does).
 fn keep<'de, A: MapAccess<'de>>(
     extra: &mut Map<String, Value>,
-    key: String,
+    key: Key<'de>,
     map: &mut A,
 ) -> Result<(), A::Error> {
     let value: Value = map.next_value()?;
-    extra.insert(key, value);
+    extra.insert(key.0.into_owned(), value);
     Ok(())
+}
+
+/// A record's key as the text holds it: borrowed where it is written
+/// without escapes, so that a known key is matched without a copy (five
+/// to seven per record, 300 000 on a 10 000-body file); only an unknown
+/// one is kept, in `extra`.
+struct Key<'de>(Cow<'de, str>);
+
+impl<'de> Deserialize<'de> for Key<'de> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_str(KeyVisitor)
+    }
+}
+
+struct KeyVisitor;
+
+impl<'de> Visitor<'de> for KeyVisitor {
+    type Value = Key<'de>;
+
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("a key")
+    }
+
+    fn visit_borrowed_str<E: de::Error>(self, v: &'de str) -> Result<Key<'de>, E> {
+        Ok(Key(Cow::Borrowed(v)))
+    }
+
+    fn visit_str<E: de::Error>(self, v: &str) -> Result<Key<'de>, E> {
+        Ok(Key(Cow::Owned(v.to_owned())))
+    }
+
+    fn visit_string<E: de::Error>(self, v: String) -> Result<Key<'de>, E> {
+        Ok(Key(Cow::Owned(v)))
+    }
 }
 
 struct BodyVisitor;
@@ -64,8 +100,8 @@ impl<'de> Visitor<'de> for BodyVisitor {
         let (mut name, mut mass, mut com, mut inertia) = (None, None, None, None);
         let (mut surfaces, mut note) = (None, None::<Option<String>>);
         let mut extra = Map::new();
-        while let Some(key) = map.next_key::<String>()? {
-            match key.as_str() {
+        while let Some(key) = map.next_key::<Key<'de>>()? {
+            match key.0.as_ref() {
                 "name" => once(&mut name, "name", &mut map)?,
                 "mass" => once(&mut mass, "mass", &mut map)?,
                 "com" => once(&mut com, "com", &mut map)?,
@@ -105,8 +141,8 @@ impl<'de> Visitor<'de> for SurfaceVisitor {
     fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<RawSurface, A::Error> {
         let (mut center, mut half_u, mut half_v) = (None, None, None);
         let mut extra = Map::new();
-        while let Some(key) = map.next_key::<String>()? {
-            match key.as_str() {
+        while let Some(key) = map.next_key::<Key<'de>>()? {
+            match key.0.as_ref() {
                 "center" => once(&mut center, "center", &mut map)?,
                 "half_u" => once(&mut half_u, "half_u", &mut map)?,
                 "half_v" => once(&mut half_v, "half_v", &mut map)?,
@@ -144,8 +180,8 @@ impl<'de> Visitor<'de> for ConnectionVisitor {
         let mut loss_factor = None::<Option<f64>>;
         let mut note = None::<Option<String>>;
         let mut extra = Map::new();
-        while let Some(key) = map.next_key::<String>()? {
-            match key.as_str() {
+        while let Some(key) = map.next_key::<Key<'de>>()? {
+            match key.0.as_ref() {
                 "name" => once(&mut name, "name", &mut map)?,
                 "bodies" => once(&mut bodies, "bodies", &mut map)?,
                 "point" => once(&mut point, "point", &mut map)?,
@@ -224,8 +260,8 @@ impl<'de, B: Deserialize<'de>, C: Deserialize<'de>> Visitor<'de> for ModelVisito
         let mut damping = None::<Option<RawDamping>>;
         let mut note = None::<Option<String>>;
         let mut extra = Map::new();
-        while let Some(key) = map.next_key::<String>()? {
-            match key.as_str() {
+        while let Some(key) = map.next_key::<Key<'de>>()? {
+            match key.0.as_ref() {
                 "format" => once(&mut format, "format", &mut map)?,
                 "name" => once(&mut name, "name", &mut map)?,
                 "gravity" => once(&mut gravity, "gravity", &mut map)?,
@@ -289,23 +325,64 @@ fn spans<'a>(cut: Option<Vec<&'a str>>, raw: &[&'a RawValue]) -> Vec<&'a str> {
 }
 
 /// Each record of a list read from its text, side by side.
-fn records<T: serde::de::DeserializeOwned + Send>(texts: &[&str]) -> Option<Vec<T>> {
+fn records<T: serde::de::DeserializeOwned + Send + Placeholder>(texts: &[&str]) -> Option<Vec<T>> {
     use rayon::prelude::*;
-    // Each record is written in its place (a collect into `Result` would
-    // gather pieces and copy them into a growing list: a tenth of the
-    // read of a 10 000-body file), then moved once into a list of its
-    // final size.
-    let read: Vec<Option<T>> = texts
+    // Each record is written in its place in the final list (a collect
+    // into `Result` would gather pieces and copy them into a growing list,
+    // a list of `Option`s would be copied once more: each about a tenth of
+    // the read of a 10 000-body file); one that fails leaves a placeholder
+    // and the list is dropped.
+    let failed = AtomicBool::new(false);
+    let mut records = Vec::new();
+    texts
         .par_iter()
         .with_min_len(PARALLEL_RECORDS)
-        .map(|r| serde_json::from_str::<T>(r).ok())
-        .collect();
-    if read.iter().any(Option::is_none) {
-        return None;
+        .map(|r| {
+            serde_json::from_str::<T>(r).unwrap_or_else(|_| {
+                failed.store(true, Ordering::Relaxed);
+                T::placeholder()
+            })
+        })
+        .collect_into_vec(&mut records);
+    (!failed.into_inner()).then_some(records)
+}
+
+/// What stands in a list for a record that failed to read, until the
+/// list is dropped.
+trait Placeholder {
+    fn placeholder() -> Self;
+}
+
+impl Placeholder for RawBody {
+    fn placeholder() -> RawBody {
+        RawBody {
+            name: String::new(),
+            mass: 0.0,
+            com: [0.0; 3],
+            inertia: Value::Null,
+            surfaces: Vec::new(),
+            note: None,
+            extra: Map::new(),
+        }
     }
-    let mut records = Vec::with_capacity(read.len());
-    records.extend(read.into_iter().flatten());
-    Some(records)
+}
+
+impl Placeholder for RawConnection {
+    fn placeholder() -> RawConnection {
+        RawConnection {
+            name: String::new(),
+            bodies: [String::new(), String::new()],
+            point: [0.0; 3],
+            stiffness: FormText::Unreadable {
+                text: Value::Null,
+                problems: Vec::new(),
+            },
+            role: None,
+            loss_factor: None,
+            note: None,
+            extra: Map::new(),
+        }
+    }
 }
 
 /// Records a task of [`parse_parallel`] reads.
@@ -393,6 +470,18 @@ mod tests {
         let trailing = format!("{} {{}}", row_text(700));
         assert!(parse_parallel(&trailing).is_none());
         assert!(serde_json::from_str::<RawModel>(&trailing).is_err());
+    }
+
+    #[test]
+    fn keys_written_with_escapes_are_the_same_keys() {
+        // `\u006d` is `m`: the key is read into a copy, not borrowed.
+        let escaped = MODEL
+            .replace(r#""mass": 2.0"#, r#""\u006dass": 2.0"#)
+            .replace(r#""x_body""#, r#""x_\u0062ody""#);
+        let raw: RawModel = serde_json::from_str(&escaped).unwrap();
+        let plain: RawModel = serde_json::from_str(MODEL).unwrap();
+        assert_eq!(raw, plain);
+        assert_eq!(raw.bodies[0].extra["x_body"], serde_json::json!([true]));
     }
 
     #[test]

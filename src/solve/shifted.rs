@@ -700,7 +700,7 @@ mod tests {
             (&llt, Some(split)),
             (&ldlt, Some(split)),
         ] {
-            for k in [1, 3, 8, 13] {
+            for k in [1, 3, 6, 8, 13] {
                 let rhs = Mat::<f64>::from_fn(n, k, |i, j| ((i * 7 + j * 13) % 17) as f64 - 8.0);
                 let mut ours = rhs.clone();
                 factor.substitute(ours.as_mut(), split).unwrap();

@@ -18,7 +18,8 @@
 //! and sums apart). The diagonal block is solved four columns at a time
 //! too: each group's own triangle, then the group against the rows below
 //! it, so a row of the block is loaded and stored once per group, not
-//! once per column. Each entry is the same sum of the same products as
+//! once per column. A supernode of a body or two (up to [`FUSED_MAX`]
+//! columns) updates the rows below it straight in the block instead. Each entry is the same sum of the same products as
 //! in the library's solve, in another order: the two agree to rounding. On the 10 000-tile lattice a 6-column solve
 //! (two halves side by side) took 34–36 ms against the library's 42–45.
 //! Two threads now share one solve by subtrees of the elimination tree
@@ -166,7 +167,9 @@ impl Supernodal<'_> {
                 let col = p.column(q);
                 if !self.unit {
                     let d = col[q];
-                    top[q].iter_mut().for_each(|v| *v /= d);
+                    for v in top[q].iter_mut() {
+                        *v /= d;
+                    }
                 }
                 let xq = top[q];
                 for (row, l) in top[q + 1..end].iter_mut().zip(&col[q + 1..end]) {
@@ -191,18 +194,30 @@ impl Supernodal<'_> {
             }
             j = end;
         }
-        tmp.clear();
-        tmp.resize(p.pattern.len(), [0.0; K]);
-        p.subtract_times_top(top, tmp);
-        for (t, &r) in tmp.iter().zip(p.pattern) {
-            for c in 0..K {
-                x[r][c] += t[c];
+        match p.size {
+            0..=FUSED_MAX => {
+                p.subtract_into_rows_upto6(x, 0, p.size.min(6));
+                if p.size > 6 {
+                    p.subtract_into_rows_upto6(x, 6, p.size - 6);
+                }
+            }
+            _ => {
+                tmp.clear();
+                tmp.resize(p.pattern.len(), [0.0; K]);
+                p.subtract_times_top(top, tmp);
+                for (t, &r) in tmp.iter().zip(p.pattern) {
+                    for c in 0..K {
+                        x[r][c] += t[c];
+                    }
+                }
             }
         }
         if self.unit {
             for j in 0..p.size {
                 let d = p.column(j)[j];
-                x[p.begin + j].iter_mut().for_each(|v| *v /= d);
+                for v in x[p.begin + j].iter_mut() {
+                    *v /= d;
+                }
             }
         }
     }
@@ -212,10 +227,20 @@ impl Supernodal<'_> {
     #[inline(always)]
     fn backward_at<const K: usize>(&self, s: usize, x: &mut [[f64; K]], tmp: &mut Vec<[f64; K]>) {
         let p = self.panel(s);
-        tmp.clear();
-        tmp.extend(p.pattern.iter().map(|&r| x[r]));
+        if p.size <= FUSED_MAX {
+            p.products_with_rows_upto6(x, 0, p.size.min(6));
+            if p.size > 6 {
+                p.products_with_rows_upto6(x, 6, p.size - 6);
+            }
+        } else {
+            tmp.clear();
+            for &r in p.pattern {
+                tmp.push(x[r]);
+            }
+            let top = &mut x[p.begin..p.begin + p.size];
+            p.transpose_times_below(tmp, top);
+        }
         let top = &mut x[p.begin..p.begin + p.size];
-        p.transpose_times_below(tmp, top);
         // The diagonal block four columns at a time from the last: each
         // group less its products with the finished rows below it, then
         // its own triangle.
@@ -252,7 +277,9 @@ impl Supernodal<'_> {
                 }
                 if !self.unit {
                     let d = col[q];
-                    top[q].iter_mut().for_each(|v| *v /= d);
+                    for v in top[q].iter_mut() {
+                        *v /= d;
+                    }
                 }
             }
             end = j;
@@ -276,6 +303,17 @@ impl Supernodal<'_> {
         }
     }
 }
+
+/// The widest supernode whose rows below are updated straight in the
+/// block, in passes of six columns (a body's); a wider one through a
+/// gathered copy. Two thirds of the 10 000-tile lattice's supernodes have
+/// six columns, a quarter twelve; for them the copy (zeroed, added to
+/// once per four columns, scattered) cost as much as the products. Six
+/// columns of a block of six are twelve vector registers, so a pass keeps
+/// them all. Measured (six-column solves, eight interleaved runs): median
+/// 14.5 ms against 16.2, the fastest 12.0 against 13.0; passes up to six
+/// columns only, 14.7 ms.
+const FUSED_MAX: usize = 12;
 
 /// Which supernodes a sweep substitutes, in which direction.
 #[derive(Clone, Copy)]
@@ -308,10 +346,16 @@ impl<const K: usize> pulp::WithSimd for Sweep<'_, '_, '_, K> {
         let (f, x) = (self.factor, self.x);
         let mut tmp: Vec<[f64; K]> = Vec::new();
         match self.pass {
+            // Plain loops, not closures: a closure the inliner declines
+            // is compiled without the processor's vector instructions.
             Pass::Whole => {
                 let ns = f.symbolic.n_supernodes();
-                (0..ns).for_each(|s| f.forward_at(s, x, &mut tmp));
-                (0..ns).rev().for_each(|s| f.backward_at(s, x, &mut tmp));
+                for s in 0..ns {
+                    f.forward_at(s, x, &mut tmp);
+                }
+                for s in (0..ns).rev() {
+                    f.backward_at(s, x, &mut tmp);
+                }
             }
             Pass::Forward(ranges) => {
                 for s in ranges.iter().flat_map(Range::clone) {
@@ -324,10 +368,12 @@ impl<const K: usize> pulp::WithSimd for Sweep<'_, '_, '_, K> {
                 }
             }
             Pass::Top(top) => {
-                top.iter().for_each(|&s| f.forward_at(s, x, &mut tmp));
-                top.iter()
-                    .rev()
-                    .for_each(|&s| f.backward_at(s, x, &mut tmp));
+                for &s in top {
+                    f.forward_at(s, x, &mut tmp);
+                }
+                for &s in top.iter().rev() {
+                    f.backward_at(s, x, &mut tmp);
+                }
             }
         }
     }
@@ -361,6 +407,91 @@ impl Panel<'_> {
     #[inline(always)]
     fn lower4(&self, j: usize) -> [&[f64]; 4] {
         std::array::from_fn(|q| self.lower(j + q))
+    }
+
+    /// [`Panel::subtract_into_rows`] for the `cols` (at most six) columns
+    /// from `from`.
+    #[inline(always)]
+    fn subtract_into_rows_upto6<const K: usize>(
+        &self,
+        x: &mut [[f64; K]],
+        from: usize,
+        cols: usize,
+    ) {
+        match cols {
+            0 => {}
+            1 => self.subtract_into_rows::<K, 1>(x, from),
+            2 => self.subtract_into_rows::<K, 2>(x, from),
+            3 => self.subtract_into_rows::<K, 3>(x, from),
+            4 => self.subtract_into_rows::<K, 4>(x, from),
+            5 => self.subtract_into_rows::<K, 5>(x, from),
+            _ => self.subtract_into_rows::<K, 6>(x, from),
+        }
+    }
+
+    /// [`Panel::products_with_rows`] for the `cols` (at most six) columns
+    /// from `from`.
+    #[inline(always)]
+    fn products_with_rows_upto6<const K: usize>(
+        &self,
+        x: &mut [[f64; K]],
+        from: usize,
+        cols: usize,
+    ) {
+        match cols {
+            0 => {}
+            1 => self.products_with_rows::<K, 1>(x, from),
+            2 => self.products_with_rows::<K, 2>(x, from),
+            3 => self.products_with_rows::<K, 3>(x, from),
+            4 => self.products_with_rows::<K, 4>(x, from),
+            5 => self.products_with_rows::<K, 5>(x, from),
+            _ => self.products_with_rows::<K, 6>(x, from),
+        }
+    }
+
+    /// `x[pattern] −= L_bot · x[top]` for a supernode of `S` columns,
+    /// straight into the rows of `x`: each row of the pattern loaded and
+    /// stored once, with all `S` products (no gathered copy, which for a
+    /// body-sized supernode costs as much as the products).
+    #[inline(always)]
+    fn subtract_into_rows<const K: usize, const S: usize>(&self, x: &mut [[f64; K]], from: usize) {
+        let top: [[f64; K]; S] = std::array::from_fn(|q| x[self.begin + from + q]);
+        let cols: [&[f64]; S] = std::array::from_fn(|q| self.lower(from + q));
+        let rows = self.pattern.len();
+        assert!(cols.iter().all(|c| c.len() == rows));
+        for (i, &r) in self.pattern.iter().enumerate() {
+            let row = &mut x[r];
+            for q in 0..S {
+                let a = cols[q][i];
+                for c in 0..K {
+                    row[c] = (-a).mul_add(top[q][c], row[c]);
+                }
+            }
+        }
+    }
+
+    /// `x[top] −= L_botᵀ · x[pattern]` for a supernode of `S` columns,
+    /// read straight from the rows of `x`.
+    #[inline(always)]
+    fn products_with_rows<const K: usize, const S: usize>(&self, x: &mut [[f64; K]], from: usize) {
+        let cols: [&[f64]; S] = std::array::from_fn(|q| self.lower(from + q));
+        let rows = self.pattern.len();
+        assert!(cols.iter().all(|c| c.len() == rows));
+        let mut acc = [[0.0; K]; S];
+        for (i, &r) in self.pattern.iter().enumerate() {
+            let row = x[r];
+            for q in 0..S {
+                let a = cols[q][i];
+                for c in 0..K {
+                    acc[q][c] = a.mul_add(row[c], acc[q][c]);
+                }
+            }
+        }
+        for (q, a) in acc.iter().enumerate() {
+            for c in 0..K {
+                x[self.begin + from + q][c] -= a[c];
+            }
+        }
     }
 
     /// `tmp −= L_bot · top`, four panel columns per sweep (each `tmp` row is

@@ -195,12 +195,7 @@ impl Supernodal<'_> {
             j = end;
         }
         match p.size {
-            0..=FUSED_MAX => {
-                p.subtract_into_rows_upto6(x, 0, p.size.min(6));
-                if p.size > 6 {
-                    p.subtract_into_rows_upto6(x, 6, p.size - 6);
-                }
-            }
+            0..=FUSED_MAX => p.rows_below_in_block::<K, true>(x),
             _ => {
                 tmp.clear();
                 tmp.resize(p.pattern.len(), [0.0; K]);
@@ -228,10 +223,7 @@ impl Supernodal<'_> {
     fn backward_at<const K: usize>(&self, s: usize, x: &mut [[f64; K]], tmp: &mut Vec<[f64; K]>) {
         let p = self.panel(s);
         if p.size <= FUSED_MAX {
-            p.products_with_rows_upto6(x, 0, p.size.min(6));
-            if p.size > 6 {
-                p.products_with_rows_upto6(x, 6, p.size - 6);
-            }
+            p.rows_below_in_block::<K, false>(x);
         } else {
             tmp.clear();
             for &r in p.pattern {
@@ -409,43 +401,39 @@ impl Panel<'_> {
         std::array::from_fn(|q| self.lower(j + q))
     }
 
-    /// [`Panel::subtract_into_rows`] for the `cols` (at most six) columns
-    /// from `from`.
+    /// The rows below a supernode of up to [`FUSED_MAX`] columns, straight
+    /// in the block, six columns a pass: the forward sweep's update
+    /// ([`Panel::subtract_into_rows`]) or the backward sweep's products
+    /// ([`Panel::products_with_rows`]).
     #[inline(always)]
-    fn subtract_into_rows_upto6<const K: usize>(
-        &self,
-        x: &mut [[f64; K]],
-        from: usize,
-        cols: usize,
-    ) {
-        match cols {
-            0 => {}
-            1 => self.subtract_into_rows::<K, 1>(x, from),
-            2 => self.subtract_into_rows::<K, 2>(x, from),
-            3 => self.subtract_into_rows::<K, 3>(x, from),
-            4 => self.subtract_into_rows::<K, 4>(x, from),
-            5 => self.subtract_into_rows::<K, 5>(x, from),
-            _ => self.subtract_into_rows::<K, 6>(x, from),
+    fn rows_below_in_block<const K: usize, const FORWARD: bool>(&self, x: &mut [[f64; K]]) {
+        let mut from = 0;
+        while from < self.size {
+            let cols = (self.size - from).min(6);
+            match cols {
+                1 => self.pass::<K, 1, FORWARD>(x, from),
+                2 => self.pass::<K, 2, FORWARD>(x, from),
+                3 => self.pass::<K, 3, FORWARD>(x, from),
+                4 => self.pass::<K, 4, FORWARD>(x, from),
+                5 => self.pass::<K, 5, FORWARD>(x, from),
+                _ => self.pass::<K, 6, FORWARD>(x, from),
+            }
+            from += cols;
         }
     }
 
-    /// [`Panel::products_with_rows`] for the `cols` (at most six) columns
-    /// from `from`.
+    /// One pass of [`Panel::rows_below_in_block`] over columns `from` to
+    /// `from + S`.
     #[inline(always)]
-    fn products_with_rows_upto6<const K: usize>(
+    fn pass<const K: usize, const S: usize, const FORWARD: bool>(
         &self,
         x: &mut [[f64; K]],
         from: usize,
-        cols: usize,
     ) {
-        match cols {
-            0 => {}
-            1 => self.products_with_rows::<K, 1>(x, from),
-            2 => self.products_with_rows::<K, 2>(x, from),
-            3 => self.products_with_rows::<K, 3>(x, from),
-            4 => self.products_with_rows::<K, 4>(x, from),
-            5 => self.products_with_rows::<K, 5>(x, from),
-            _ => self.products_with_rows::<K, 6>(x, from),
+        if FORWARD {
+            self.subtract_into_rows::<K, S>(x, from);
+        } else {
+            self.products_with_rows::<K, S>(x, from);
         }
     }
 

@@ -19,11 +19,15 @@
 //! too: each group's own triangle, then the group against the rows below
 //! it, so a row of the block is loaded and stored once per group, not
 //! once per column. A supernode of a body or two (up to [`FUSED_MAX`]
-//! columns) updates the rows below it straight in the block instead. Each entry is the same sum of the same products as
-//! in the library's solve, in another order: the two agree to rounding. On the 10 000-tile lattice a 6-column solve
-//! (two halves side by side) took 34–36 ms against the library's 42–45.
-//! Two threads now share one solve by subtrees of the elimination tree
-//! ([`TreeSplit`]), each reading its part of the factor once.
+//! columns) updates the rows below it straight in the block instead of
+//! through a gathered copy.
+//!
+//! Each entry is the same sum of the same products as in the library's
+//! solve, in another order: the two agree to rounding. On the 10 000-tile
+//! lattice a 6-column solve (two halves side by side) took 34–36 ms
+//! against the library's 42–45. Two threads now share one solve by
+//! subtrees of the elimination tree ([`TreeSplit`]), each reading its
+//! part of the factor once.
 
 use std::ops::Range;
 
@@ -194,16 +198,15 @@ impl Supernodal<'_> {
             }
             j = end;
         }
-        match p.size {
-            0..=FUSED_MAX => p.rows_below_in_block::<K, true>(x),
-            _ => {
-                tmp.clear();
-                tmp.resize(p.pattern.len(), [0.0; K]);
-                p.subtract_times_top(top, tmp);
-                for (t, &r) in tmp.iter().zip(p.pattern) {
-                    for c in 0..K {
-                        x[r][c] += t[c];
-                    }
+        if p.size <= FUSED_MAX {
+            p.rows_below_in_block::<K, true>(x);
+        } else {
+            tmp.clear();
+            tmp.resize(p.pattern.len(), [0.0; K]);
+            p.subtract_times_top(top, tmp);
+            for (t, &r) in tmp.iter().zip(p.pattern) {
+                for c in 0..K {
+                    x[r][c] += t[c];
                 }
             }
         }

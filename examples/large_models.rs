@@ -4,19 +4,22 @@
 //! ```sh
 //! cargo run --release --example large_models -- lattice 100 100 target/lattice_10000.json
 //! cargo run --release --example large_models -- sensor 100 100 target/lattice_sensor.json
+//! cargo run --release --example large_models -- block 22 22 21 target/block_10164.json
 //! cargo run --release --example large_models -- mirror models/segmented_primary.json
 //! cargo run --release --example large_models -- bench 40 25 models/optical_bench_lattice.json
 //! cargo run --release --example large_models -- matrices MODEL.json target/sparse-matrices
 //! cargo run --release --example large_models -- warm 20 10
 //! cargo run --release --example large_models -- solves MODEL.json [COLUMNS]
-//! cargo run --release --example large_models -- factor MODEL.json
+//! cargo run --release --example large_models -- factor MODEL.json [RUNS]
 //! ```
 //! `sensor` is the lattice with a 50 g sensor on a soft mount on its first
 //! tile: six local modes (5 and 16 Hz) far below the lattice's (37 Hz).
+//! `block` is a solid block of cubes on legs under its lowest layer.
 //! `warm` times re-solves of the lowest 20 modes of an `NX × NY` lattice
 //! after one-connection edits (a slider's steps), cold against warm.
 //! `solves` times the shift-invert operator's block solves alone.
-//! `factor` times an `LDLᵀ` of the pencil by faer's code and by ours.
+//! `factor` times an `LDLᵀ` of the pencil by faer's code (on one thread and
+//! on all) and by ours.
 //! `matrices` also prints modescope's kernel time (assembly, factorisation,
 //! lowest 20 modes) so that both appear in one run.
 
@@ -25,7 +28,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use modescope::model::synthetic::{
-    lattice, mirror_segment_mass_kg, segmented_mirror as mirror, with_soft_sensor,
+    block, lattice, mirror_segment_mass_kg, segmented_mirror as mirror, with_soft_sensor,
 };
 use modescope::model::{Model, StiffnessForm};
 use modescope::solve::sparse_assembly::assemble_sparse;
@@ -44,6 +47,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let (nx, ny): (usize, usize) = (args[1].parse()?, args[2].parse()?);
             let model = with_soft_sensor(lattice(nx, ny, true));
             std::fs::write(&args[3], serde_json::to_string(&to_file(&model)?)?)?;
+        }
+        Some("block") if args.len() == 5 => {
+            let (nx, ny, nz): (usize, usize, usize) =
+                (args[1].parse()?, args[2].parse()?, args[3].parse()?);
+            let model = block(nx, ny, nz);
+            std::fs::write(&args[4], serde_json::to_string(&to_file(&model)?)?)?;
         }
         Some("mirror") if args.len() == 2 => {
             std::fs::write(&args[1], serde_json::to_string(&segmented_mirror()?)?)?;
@@ -64,16 +73,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             };
             block_solves(&loaded.model, &widths)?;
         }
-        Some("factor") if args.len() == 2 => {
+        Some("factor") if (2..=3).contains(&args.len()) => {
             let loaded = modescope::model::load(Path::new(&args[1]))?;
-            factorisations(&loaded.model)?;
+            let runs = args.get(2).map(|r| r.parse()).transpose()?.unwrap_or(9);
+            factorisations(&loaded.model, runs)?;
         }
         Some("warm") if args.len() == 3 => {
             let (nx, ny): (usize, usize) = (args[1].parse()?, args[2].parse()?);
             warm_resolves(nx, ny)?;
         }
         _ => {
-            eprintln!("usage: large_models lattice NX NY OUT.json | sensor NX NY OUT.json | bench NX NY OUT.json | mirror OUT.json | matrices MODEL.json DIR | warm NX NY | solves MODEL.json [COLUMNS] | factor MODEL.json");
+            eprintln!("usage: large_models lattice NX NY OUT.json | sensor NX NY OUT.json | block NX NY NZ OUT.json | bench NX NY OUT.json | mirror OUT.json | matrices MODEL.json DIR | warm NX NY | solves MODEL.json [COLUMNS] | factor MODEL.json [RUNS]");
             std::process::exit(2);
         }
     }
@@ -108,19 +118,25 @@ fn block_solves(model: &Model, widths: &[usize]) -> Result<(), Box<dyn std::erro
     Ok(())
 }
 
-/// Times an `LDLᵀ` of `K − σ M` at σ = 0 by faer's code on one thread, by
-/// ours on one and by ours with the tree's two sides side by side: the
-/// median and fastest of 9 of each, interleaved, in ms, and the largest
-/// difference of ours from faer's values (relative to the largest value).
-fn factorisations(model: &Model) -> Result<(), Box<dyn std::error::Error>> {
+/// Times an `LDLᵀ` of `K − σ M` at σ = 0 by faer's code on one thread and
+/// on every thread, by ours on one and by ours with the tree's two sides
+/// side by side: the median and fastest of `runs` of each, interleaved, in
+/// ms, and the largest difference from faer's values (relative to the
+/// largest value).
+fn factorisations(model: &Model, runs: usize) -> Result<(), Box<dyn std::error::Error>> {
     use modescope::solve::shifted::{LdltCode, Pencil};
     let sys = assemble_sparse(model).map_err(|e| format!("{e:?}"))?;
     let pencil = Pencil::of_system(&sys);
     let symbolic = pencil.analyse()?;
-    let codes = [LdltCode::Faer, LdltCode::Ours, LdltCode::OursSideBySide];
+    let codes = [
+        LdltCode::Faer,
+        LdltCode::FaerShared,
+        LdltCode::Ours,
+        LdltCode::OursSideBySide,
+    ];
     let mut times = vec![Vec::new(); codes.len()];
     let mut values = vec![Vec::new(); codes.len()];
-    for _ in 0..9 {
+    for _ in 0..runs.max(1) {
         for (i, &code) in codes.iter().enumerate() {
             let t = Instant::now();
             let l = pencil.ldlt_by(&symbolic, 0.0, code).ok_or("no factor")?;

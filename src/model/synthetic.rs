@@ -1,6 +1,7 @@
 //! Synthetic models of any size for benchmarks and frame-time
 //! measurements: `n` plates in a row, each on three springs to the ground
-//! and joined to its neighbour by a 6×6 spring, with deterministic,
+//! and joined to its neighbour by a 6×6 spring, lattices of tiles, solid
+//! blocks of cubes and a segmented primary mirror, with deterministic,
 //! mildly irregular numbers so that no frequencies coincide.
 
 use nalgebra::{Matrix3, Vector3};
@@ -152,6 +153,96 @@ pub fn lattice(nx: usize, ny: usize, irregular: bool) -> Model {
     }
     Model {
         name: format!("{nx} x {ny} lattice of tiles"),
+        gravity: Vector3::new(0.0, 0.0, -9.80665),
+        bodies,
+        connections,
+        floor: Floor::AsModeled,
+        damping: Default::default(),
+    }
+}
+
+/// An `nx × ny × nz` solid block of cubes 0.5 m apart, the lowest layer
+/// each on three springs to the ground, every cube joined to its
+/// neighbours in x, y and z by the lattice's 6×6 springs, with its mildly
+/// irregular masses and stiffnesses: a stack of parts bolted into one
+/// solid (a granite base of blocks, a truss of nodes), whose elimination
+/// tree, unlike a plate's, holds most of its factorisation's work in its
+/// top separators.
+pub fn block(nx: usize, ny: usize, nz: usize) -> Model {
+    let mut bodies = Vec::with_capacity(nx * ny * nz);
+    let mut connections = Vec::new();
+    let id = |ix: usize, iy: usize, iz: usize| (iz * ny + iy) * nx + ix;
+    for iz in 0..nz {
+        for iy in 0..ny {
+            for ix in 0..nx {
+                let i = id(ix, iy, iz);
+                let wobble = 1.0 + 0.2 * ((i as f64) * 0.7).sin();
+                let m = 10.0 * wobble;
+                let side = 0.4;
+                let inertia = Matrix3::identity() * (m * side * side / 6.0);
+                let com = Vector3::new(0.5 * ix as f64, 0.5 * iy as f64, 0.3 + 0.5 * iz as f64);
+                bodies.push(Body {
+                    name: format!("cube{ix}_{iy}_{iz}"),
+                    mass_kg: m,
+                    com,
+                    inertia,
+                    surfaces: vec![Surface {
+                        center: com + Vector3::new(0.0, 0.0, side / 2.0),
+                        half_u: Vector3::new(side / 2.0, 0.0, 0.0),
+                        half_v: Vector3::new(0.0, side / 2.0, 0.0),
+                    }],
+                });
+                if iz == 0 {
+                    for (k, (dx, dy)) in [(-0.15, -0.1), (0.15, -0.1), (0.0, 0.12)]
+                        .iter()
+                        .enumerate()
+                    {
+                        connections.push(Connection {
+                            name: format!("leg{ix}_{iy}_{k}"),
+                            body_a: Some(i),
+                            body_b: None,
+                            point: com + Vector3::new(*dx, *dy, -0.3),
+                            role: Some("mount".into()),
+                            stiffness: StiffnessForm::Diagonal {
+                                k: vec![2e5 * wobble, 2e5, 1e6 / wobble],
+                                axes: None,
+                            },
+                            loss_factor: None,
+                        });
+                    }
+                }
+                let neighbours = [
+                    (ix > 0, Vector3::x(), "x"),
+                    (iy > 0, Vector3::y(), "y"),
+                    (iz > 0, Vector3::z(), "z"),
+                ];
+                for (axis, (present, dir, word)) in neighbours.into_iter().enumerate() {
+                    if !present {
+                        continue;
+                    }
+                    let other = match axis {
+                        0 => id(ix - 1, iy, iz),
+                        1 => id(ix, iy - 1, iz),
+                        _ => id(ix, iy, iz - 1),
+                    };
+                    connections.push(Connection {
+                        name: format!("link{word}{ix}_{iy}_{iz}"),
+                        body_a: Some(other),
+                        body_b: Some(i),
+                        point: com - dir * 0.25,
+                        role: Some("stage".into()),
+                        stiffness: StiffnessForm::Diagonal {
+                            k: vec![5e6, 5e6 * wobble, 3e6, 2e3, 2e3, 1e3 * wobble],
+                            axes: None,
+                        },
+                        loss_factor: None,
+                    });
+                }
+            }
+        }
+    }
+    Model {
+        name: format!("{nx} x {ny} x {nz} block of cubes"),
         gravity: Vector3::new(0.0, 0.0, -9.80665),
         bodies,
         connections,

@@ -337,6 +337,7 @@ impl Pencil {
     ) -> Option<Vec<f64>> {
         match code {
             LdltCode::Faer => self.faer_ldlt(symbolic, sigma, faer::Par::Seq),
+            LdltCode::FaerShared => self.faer_ldlt(symbolic, sigma, faer::get_global_parallelism()),
             LdltCode::Ours => self.own_ldlt(symbolic, sigma, false, true)?,
             LdltCode::OursSideBySide => self.own_ldlt(symbolic, sigma, true, true)?,
         }
@@ -378,9 +379,17 @@ impl Pencil {
     }
 
     /// Our supernodal `LDLᵀ` (`supernodal_ldlt.rs`), for a large factor
-    /// unless `any_size`: `shared` lets the two sides of its tree run on
-    /// two threads. `None` where faer's is kept (a small or simplicial
-    /// factor, no ordering); `Some(None)` at a zero pivot.
+    /// whose tree splits in two sides unless `any_size`: `shared` lets the
+    /// two sides run on two threads. `None` where faer's is kept (a small
+    /// or simplicial factor, no ordering, or a tree whose top holds most of
+    /// the work); `Some(None)` at a zero pivot.
+    ///
+    /// A solid block of bodies (a 16³ block of cubes) does not split, its
+    /// top separators holding too much of the work, and there faer's code
+    /// is faster, on one thread (568 against 679 ms) and on two (417 ms, its
+    /// dense kernels shared; ours 678); a plate-like assembly splits, and
+    /// ours wins (the 10 000-tile lattice: 178 ms on one thread, 119 on
+    /// two, faer 196 and 220).
     fn own_ldlt(
         &self,
         symbolic: &Arc<SymbolicCholesky<usize>>,
@@ -396,10 +405,11 @@ impl Pencil {
         }
         let (forward, inverse) = symbolic.perm()?.arrays();
         let updates = Updates::of(sn);
-        let split = match shared && rayon::current_num_threads() > 1 {
-            true => TreeSplit::by(sn, &updates.work, TopPace::TwoThreads),
-            false => None,
-        };
+        let split = TreeSplit::by(sn, &updates.work, TopPace::TwoThreads);
+        if split.is_none() && !any_size {
+            return None;
+        }
+        let split = split.filter(|_| shared && rayon::current_num_threads() > 1);
         let pencil = ShiftedPencil {
             col_ptr: &self.col_ptr,
             row_idx: &self.row_idx,
@@ -485,6 +495,8 @@ const WIDEN_COLUMNS_AT_ONCE: usize = 2048;
 pub enum LdltCode {
     /// faer's supernodal factorisation, on one thread.
     Faer,
+    /// faer's, its dense kernels on every thread.
+    FaerShared,
     /// Ours (`supernodal_ldlt.rs`), every supernode in order on one thread.
     Ours,
     /// Ours, the two sides of the elimination tree on two threads.
@@ -598,11 +610,17 @@ impl ShiftedFactor {
 /// either way, an 18³ cube (4.7·10¹⁰) 0.57 against 0.69 s and a 22³ cube
 /// (2.2·10¹¹) 1.87 against 2.63 s.
 fn factor_parallelism(symbolic: &SymbolicCholesky<usize>) -> faer::Par {
-    if dense_work(symbolic) >= 1e10 {
+    if factor_shares_threads(symbolic) {
         faer::get_global_parallelism()
     } else {
         faer::Par::Seq
     }
+}
+
+/// Whether a factorisation on `symbolic` has the dense work (10¹⁰ of
+/// [`dense_work`]) that pays for sharing its kernels between threads.
+pub(crate) fn factor_shares_threads(symbolic: &SymbolicCholesky<usize>) -> bool {
+    dense_work(symbolic) >= 1e10
 }
 
 /// From this many factor values on, `LDLᵀ` is ours (`supernodal_ldlt.rs`):
@@ -628,7 +646,7 @@ fn dense_work(symbolic: &SymbolicCholesky<usize>) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::synthetic::lattice;
+    use crate::model::synthetic::{block, lattice};
     use crate::model::Floor;
     use crate::solve::sparse_assembly::assemble_sparse;
     use faer::Mat;
@@ -722,6 +740,49 @@ mod tests {
                 assert!((&back - &rhs).norm_max() <= 1e-9 * rhs.norm_max());
             }
         }
+    }
+
+    #[test]
+    fn a_solid_block_goes_to_the_librarys_ldlt_with_the_same_inertia_as_ours() {
+        // A block of cubes holds most of its factorisation's work in its
+        // top separators: its tree does not split in two, so its factor,
+        // large enough for ours otherwise, is faer's; both count the same
+        // eigenvalues below a shift, none below the lowest.
+        let model = block(10, 10, 10);
+        let sys = assemble_sparse(&model).unwrap();
+        let pencil = Pencil::of_system(&sys);
+        let symbolic = pencil.analyse().unwrap();
+        let SymbolicCholeskyRaw::Supernodal(sn) = symbolic.raw() else {
+            panic!("the pencil's factor is supernodal");
+        };
+        assert!(
+            sn.len_val() >= OWN_LDLT_FROM,
+            "the premise: a large factor ({})",
+            sn.len_val()
+        );
+        let updates = Updates::of(sn);
+        assert!(TreeSplit::by(sn, &updates.work, TopPace::TwoThreads).is_none());
+        for shared in [true, false] {
+            assert!(pencil.own_ldlt(&symbolic, 1.0, shared, false).is_none());
+        }
+        let lowest = pencil.factor_llt(&symbolic, -1.0);
+        assert!(lowest.is_ok(), "positive definite below the spectrum");
+        let mut counts = Vec::new();
+        for shift in [1e2, 2e3, 2e4] {
+            let library = pencil.count_below(&symbolic, shift).unwrap();
+            let beside = pencil
+                .count_below_with(&symbolic, shift, faer::Par::Seq)
+                .unwrap();
+            let ours = pencil.ldlt_by(&symbolic, shift, LdltCode::Ours).unwrap();
+            assert_eq!(negative_pivots(&symbolic, &ours), Some(library));
+            assert_eq!(beside, library);
+            counts.push(library);
+        }
+        assert!(counts.windows(2).all(|w| w[0] <= w[1]), "{counts:?}");
+        assert!(
+            counts[2] > 0,
+            "{counts:?}: the premise: modes below the last shift"
+        );
     }
 
     #[test]

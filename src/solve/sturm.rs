@@ -7,7 +7,7 @@ use std::sync::Arc;
 use faer::sparse::linalg::cholesky::SymbolicCholesky;
 
 use super::lanczos::{lowest_pairs, lowest_pairs_watched, EigenPair, LanczosProblem, MAX_CYCLES};
-use super::shifted::Pencil;
+use super::shifted::{factor_shares_threads, Pencil};
 use super::shifts::{count, count_with};
 use super::SolveError;
 
@@ -103,10 +103,14 @@ impl SturmCheck<'_> {
         deflated: &[Vec<f64>],
         start: &[Vec<f64>],
     ) -> Result<(Vec<EigenPair>, EarlyCount), SolveError> {
+        // A factorisation heavy enough to share its kernels (a solid block
+        // of bodies) would take one core for longer than the solve has
+        // left: after the solve it runs on all of them.
         let beside = self.lambda_max.is_none()
             && wanted > 0
             && self.pencil.dim() >= EARLY_COUNT_MIN_DOF
-            && rayon::current_num_threads() > 1;
+            && rayon::current_num_threads() > 1
+            && !factor_shares_threads(self.symbolic);
         if !beside {
             let found = lowest_pairs_watched(
                 problem,

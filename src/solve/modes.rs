@@ -88,7 +88,10 @@ pub struct SolverReport {
     /// constraints).
     pub total_modes: usize,
     /// Where a Sturm (inertia) count proved that no mode below this
-    /// eigenvalue ω² (rad²/s²) is missing.
+    /// eigenvalue ω² (rad²/s²) is missing: just above the last mode of the
+    /// set, or just below it where identical parts repeat its eigenvalue
+    /// and more copies lie unfound than the set holds modes (the set then
+    /// holds some of the copies, and any of them are among the lowest).
     pub sturm_checked_below: Option<f64>,
     /// Why this solver was chosen, in words.
     pub reason: String,

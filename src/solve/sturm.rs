@@ -71,8 +71,20 @@ impl SturmCheck<'_> {
                 checked_below = Some(point);
                 break;
             }
+            // A few missing are found (a symmetric structure's partner of
+            // the last pair); more than were wanted, counted below them.
+            if self.lambda_max.is_none() && expected - found > wanted {
+                if let Some(below) = self.below_repeated(&pairs, wanted)? {
+                    checked_below = Some(below);
+                    break;
+                }
+            }
+            // At most `wanted` are missing from the lowest `wanted`, however
+            // many the count found beside them (a value repeated hundreds
+            // of times, above the last found).
+            let missing = (expected - found).min(wanted);
             let deflate: Vec<Vec<f64>> = pairs.iter().map(|p| p.vector.clone()).collect();
-            let more = lowest_pairs(problem, expected - found, &deflate, &[])?;
+            let more = lowest_pairs(problem, missing, &deflate, &[])?;
             if more.is_empty() {
                 break;
             }
@@ -80,6 +92,37 @@ impl SturmCheck<'_> {
         }
         pairs.sort_by(|a, b| a.value.total_cmp(&b.value));
         Ok((pairs, checked_below))
+    }
+
+    /// The point just below the last wanted eigenvalue's repeated value,
+    /// rad²/s², when every eigenvalue below it was found (`pairs`
+    /// ascending), else `None`.
+    ///
+    /// Identical parts that nothing couples (stands bolted to a rigid
+    /// floor, each with the same mirror) repeat one eigenvalue as many
+    /// times as there are parts, and a Krylov space finds no more copies
+    /// of it than it has start vectors. The count above the last wanted
+    /// pair then holds every copy: finding them all (200 stands: 17 s,
+    /// 1 000 stands: more than 5 minutes) would prove no more than that
+    /// the pairs found are among the lowest, up to ties. That is proved by
+    /// a count just below the copies (within twice [`SturmCheck::margin`]
+    /// of the last) that matches the pairs found below it.
+    fn below_repeated(
+        &self,
+        pairs: &[EigenPair],
+        wanted: usize,
+    ) -> Result<Option<f64>, SolveError> {
+        let Some(last) = pairs.get(wanted.wrapping_sub(1)).map(|p| p.value) else {
+            return Ok(None);
+        };
+        let tie = last - 2.0 * self.margin(last);
+        let Some(lowest_copy) = pairs.iter().map(|p| p.value).find(|&v| v >= tie) else {
+            return Ok(None);
+        };
+        let point = lowest_copy - self.margin(lowest_copy);
+        let found = pairs.iter().filter(|p| p.value < point).count();
+        let expected = count(self.pencil, self.symbolic, point)?;
+        Ok((expected <= found).then_some(point))
     }
 
     /// How far above the last wanted eigenvalue the count is taken,
@@ -198,6 +241,44 @@ mod tests {
     use crate::solve::partial::{diagonal_ratio_max, solve_selected, Selection, SolverChoice};
     use crate::solve::shifts::guessed_shift;
     use crate::solve::sparse_assembly::assemble_sparse;
+
+    #[test]
+    fn a_value_repeated_by_identical_parts_is_certified_below_its_copies() {
+        // Forty identical tiles on their legs and nothing between them:
+        // each of a tile's eigenvalues forty times or more. The lowest
+        // twelve are copies of one tile's lowest, and the count just below
+        // them proves it without every copy being found.
+        let tile = lattice(1, 1, false);
+        let mut model = tile.clone();
+        model.bodies.clear();
+        model.connections.clear();
+        for c in 0..40 {
+            let shift = nalgebra::Vector3::new(0.0, c as f64, 0.0);
+            let mut body = tile.bodies[0].clone();
+            body.name = format!("tile{c}");
+            body.com += shift;
+            body.surfaces.iter_mut().for_each(|s| s.center += shift);
+            model.bodies.push(body);
+            for leg in &tile.connections {
+                let mut leg = leg.clone();
+                leg.name = format!("{}_{c}", leg.name);
+                leg.body_a = Some(c);
+                leg.point += shift;
+                model.connections.push(leg);
+            }
+        }
+        let lowest = crate::solve::modes::solve(&tile).unwrap().modes[0].eigenvalue;
+        let set = solve_selected(&model, Selection::Lowest(12), SolverChoice::Sparse).unwrap();
+        assert_eq!(set.modes.len(), 12);
+        for m in &set.modes {
+            assert!((m.eigenvalue / lowest - 1.0).abs() < 1e-10, "{m:?}");
+        }
+        let below = set.solver.sturm_checked_below.expect("certified");
+        assert!(
+            below < lowest && below > lowest * (1.0 - 1e-6),
+            "{below} {lowest}"
+        );
+    }
 
     #[test]
     fn the_early_sturm_count_matches_the_lowest_modes_and_a_band_solve() {

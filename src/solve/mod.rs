@@ -4,6 +4,7 @@
 //! large model), energies per mode, and the static solution under gravity.
 
 pub mod assembly;
+mod closed_ties;
 pub mod eigen;
 mod error;
 pub mod lanczos;

@@ -17,7 +17,10 @@
 use std::sync::Arc;
 
 use faer::sparse::linalg::cholesky::SymbolicCholesky;
+use faer::sparse::SparseColMat;
+use faer::Mat;
 
+use super::eigen::generalized_eigen;
 use super::lanczos::{EigenPair, LanczosProblem, MAX_CYCLES};
 use super::modes::{describe_modes, ModeEntry, SolverReport};
 use super::shifted::{Pencil, ShiftedFactor};
@@ -114,14 +117,12 @@ pub fn solve_warm(
     let sys = match assemble_sparse(model) {
         Ok(s) => s,
         Err(SparseAssemblyError::Stiffness(e)) => return Err(e),
-        Err(SparseAssemblyError::Redundant(i)) => {
-            let why = format!(
-                "redundant exact constraints at `{}`: dense null-space solver",
-                model.connections[i].name
-            );
-            return dense_selected(model, selection, &why);
-        }
     };
+    // Exact constraints can leave few coordinates of a large model (an
+    // assembly welded into a few rigid parts): every mode of what is left.
+    if choice == SolverChoice::Auto && sys.dof() <= DENSE_MAX_DOF {
+        return reduced_dense(model, &sys, selection);
+    }
     // Auto: a model the dense solver still takes in seconds gets it when
     // the sparse one asks too much (see `DENSE_MANY_DOF`).
     let dense_ok = choice == SolverChoice::Auto && dof <= DENSE_MANY_DOF;
@@ -155,6 +156,67 @@ pub const DENSE_MANY_FRACTION: usize = 10;
 enum Picked {
     Sparse(ModeSet),
     Dense(String),
+}
+
+/// Every mode of the reduced pencil by the dense solver, those selected
+/// described: for a model whose exact constraints leave few coordinates.
+fn reduced_dense(
+    model: &Model,
+    sys: &SparseSystem,
+    selection: Selection,
+) -> Result<ModeSet, SolveError> {
+    let n = sys.dof();
+    let dense = |a: &SparseColMat<usize, f64>| {
+        let a = a.as_ref();
+        let (col_ptr, rows, val) = (a.col_ptr(), a.row_idx(), a.val());
+        let mut out = Mat::<f64>::zeros(n, n);
+        for j in 0..n {
+            for p in col_ptr[j]..col_ptr[j + 1] {
+                out[(rows[p], j)] = val[p];
+            }
+        }
+        out
+    };
+    let (values, vectors) = generalized_eigen(&dense(&sys.stiffness), &dense(&sys.mass))?;
+    let f_max = values
+        .iter()
+        .map(|&l| frequency_from_eigenvalue(l))
+        .fold(0.0, f64::max);
+    let threshold = rigid_threshold_hz(f_max);
+    let entries: Vec<ModeEntry> = values
+        .iter()
+        .enumerate()
+        .filter(|&(j, &l)| {
+            let f = frequency_from_eigenvalue(l);
+            match selection {
+                Selection::All => true,
+                Selection::Lowest(k) => j < k,
+                Selection::Band { fmin_hz, fmax_hz } => f >= fmin_hz && f <= fmax_hz,
+            }
+        })
+        .map(|(j, &l)| {
+            let y: Vec<f64> = (0..n).map(|i| vectors[(i, j)]).collect();
+            ModeEntry {
+                index: j + 1,
+                eigenvalue: l,
+                shape: sys.expand(&y),
+                rigid_body: frequency_from_eigenvalue(l) < threshold,
+                residual: None,
+            }
+        })
+        .collect();
+    let modes = describe_modes(model, &sys.connections, entries);
+    let reason = format!(
+        "{n} of {} coordinates left by the exact constraints: every mode by the dense solver",
+        model.dof_count()
+    );
+    let mut solver = SolverReport::dense(n, &reason);
+    solver.complete = modes.len() == n;
+    Ok(ModeSet {
+        modes,
+        floor: model.floor.name().to_string(),
+        solver,
+    })
 }
 
 fn dense_selected(model: &Model, selection: Selection, why: &str) -> Result<ModeSet, SolveError> {

@@ -7,15 +7,16 @@
 //! invertible, those coordinates are a linear combination of the others.
 //! Substituting every such tie gives `q = T y`, `T` sparse with at most a
 //! few entries per row, and `K_r = Tᵀ K T`, `M_r = Tᵀ M T` keep the
-//! body-pair block pattern. Redundant ties (two welds between the same
-//! bodies) leave no coordinate to eliminate; those models take the dense
-//! path.
+//! body-pair block pattern. Rigid connections that close a loop (two
+//! welds between the same bodies, a welded frame) leave no slave side to
+//! tie; those are eliminated with pivoting instead (`closed_ties.rs`).
 
 use faer::sparse::SparseColMat;
 use nalgebra::{DMatrix, Matrix6};
 use rayon::prelude::*;
 
 use super::assembly::{active_connections, body_mass, ActiveConnection, PARALLEL_CONNECTIONS};
+use super::closed_ties::closed_loop_ties;
 use super::symmetric_build::BodyBlocks;
 use crate::model::{Model, RigidKind};
 
@@ -24,10 +25,11 @@ use crate::model::{Model, RigidKind};
 pub enum SparseAssemblyError {
     /// A connection's stiffness could not be formed (the error names it).
     Stiffness(super::SolveError),
-    /// The exact constraints are redundant or circular: no coordinate is
-    /// left to eliminate for the connection with this model index.
-    Redundant(usize),
 }
+
+/// The master–slave substitution met rigid connections that close a loop.
+#[derive(Debug)]
+struct Circular;
 
 /// `K_r` and `M_r` on the coordinates left after elimination, and the map
 /// back to the six coordinates per body.
@@ -85,15 +87,13 @@ pub fn assemble_sparse(model: &Model) -> Result<SparseSystem, SparseAssemblyErro
     let full_dof = model.dof_count();
     let connections = active_connections(model).map_err(SparseAssemblyError::Stiffness)?;
     let floating = connections.iter().all(|c| c.sides.len() == 2);
-    let mut ties: Vec<Option<Tie>> = vec![None; full_dof];
-    for conn in &connections {
-        let Some(kind) = conn.stiffness.rigid else {
-            continue;
-        };
-        let count = if kind == RigidKind::All { 6 } else { 3 };
-        add_tie(&mut ties, conn, count)?;
-    }
-    let expansion = resolve(&ties, &connections)?;
+    // Rigid connections that close a loop turn the master–slave
+    // substitution circular: those take the pivoted elimination.
+    let (ties, expansion) = master_slave(&connections, full_dof).unwrap_or_else(|Circular| {
+        let ties = closed_loop_ties(&connections, full_dof);
+        let expansion = expansion_of(&ties);
+        (ties, expansion)
+    });
     let reduced_to_full: Vec<usize> = (0..full_dof).filter(|&i| ties[i].is_none()).collect();
     let n = reduced_to_full.len();
 
@@ -147,13 +147,53 @@ pub fn assemble_sparse(model: &Model) -> Result<SparseSystem, SparseAssemblyErro
     })
 }
 
+/// The ties of the rigid connections by master–slave substitution, and
+/// every model coordinate in terms of the free ones; `Circular` where
+/// they close a loop.
+#[allow(clippy::type_complexity)]
+fn master_slave(
+    connections: &[ActiveConnection],
+    full_dof: usize,
+) -> Result<(Vec<Option<Tie>>, Vec<Vec<(usize, f64)>>), Circular> {
+    let mut ties: Vec<Option<Tie>> = vec![None; full_dof];
+    for conn in connections {
+        let Some(kind) = conn.stiffness.rigid else {
+            continue;
+        };
+        let count = if kind == RigidKind::All { 6 } else { 3 };
+        add_tie(&mut ties, conn, count)?;
+    }
+    let expansion = resolve(&ties)?;
+    Ok((ties, expansion))
+}
+
+/// Every model coordinate in terms of the free ones, from ties that read
+/// free coordinates only.
+fn expansion_of(ties: &[Option<Tie>]) -> Vec<Vec<(usize, f64)>> {
+    let mut reduced_index = vec![usize::MAX; ties.len()];
+    let mut next = 0;
+    for (i, tie) in ties.iter().enumerate() {
+        if tie.is_none() {
+            reduced_index[i] = next;
+            next += 1;
+        }
+    }
+    ties.iter()
+        .enumerate()
+        .map(|(i, tie)| match tie {
+            None => vec![(reduced_index[i], 1.0)],
+            Some(tie) => tie.iter().map(|&(j, c)| (reduced_index[j], c)).collect(),
+        })
+        .collect()
+}
+
 /// Records the ties of one rigid connection on the first side whose tied
 /// coordinates are all still free.
 fn add_tie(
     ties: &mut [Option<Tie>],
     conn: &ActiveConnection,
     count: usize,
-) -> Result<(), SparseAssemblyError> {
+) -> Result<(), Circular> {
     let slave_side = conn
         .sides
         .iter()
@@ -161,14 +201,12 @@ fn add_tie(
         .rev()
         .find(|(_, side)| (0..count).all(|k| ties[6 * side.body + k].is_none()))
         .map(|(s, _)| s)
-        .ok_or(SparseAssemblyError::Redundant(conn.index))?;
+        .ok_or(Circular)?;
     let side = &conn.sides[slave_side];
     let (slave, s_sign, gs) = (side.body, side.sign, side.map());
     // P x_s = −(rest of the slave side + the other side) / sign_s.
     let p = DMatrix::from_fn(count, count, |i, j| gs[(i, j)]);
-    let p_inv = p
-        .try_inverse()
-        .ok_or(SparseAssemblyError::Redundant(conn.index))?;
+    let p_inv = p.try_inverse().ok_or(Circular)?;
     // rhs[r] = Σ coefficient · q_j of −(...) before P⁻¹.
     let mut rhs: Vec<Tie> = vec![Vec::new(); count];
     for (r, row) in rhs.iter_mut().enumerate() {
@@ -200,10 +238,7 @@ fn add_tie(
 
 /// Every model coordinate in terms of the free ones (recursive
 /// substitution; a cycle means redundant ties).
-fn resolve(
-    ties: &[Option<Tie>],
-    connections: &[ActiveConnection],
-) -> Result<Vec<Vec<(usize, f64)>>, SparseAssemblyError> {
+fn resolve(ties: &[Option<Tie>]) -> Result<Vec<Vec<(usize, f64)>>, Circular> {
     let n = ties.len();
     let mut reduced_index = vec![usize::MAX; n];
     let mut next = 0;
@@ -213,15 +248,11 @@ fn resolve(
             next += 1;
         }
     }
-    let blame = connections
-        .iter()
-        .find(|c| c.stiffness.rigid.is_some())
-        .map_or(0, |c| c.index);
     // 0 = not visited, 1 = in progress, 2 = done.
     let mut state = vec![0u8; n];
     let mut out: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n];
     for i in 0..n {
-        expand_one(i, ties, &reduced_index, &mut state, &mut out, blame)?;
+        expand_one(i, ties, &reduced_index, &mut state, &mut out)?;
     }
     Ok(out)
 }
@@ -232,11 +263,10 @@ fn expand_one(
     reduced_index: &[usize],
     state: &mut [u8],
     out: &mut [Vec<(usize, f64)>],
-    blame: usize,
-) -> Result<(), SparseAssemblyError> {
+) -> Result<(), Circular> {
     match state[i] {
         2 => return Ok(()),
-        1 => return Err(SparseAssemblyError::Redundant(blame)),
+        1 => return Err(Circular),
         _ => {}
     }
     state[i] = 1;
@@ -245,7 +275,7 @@ fn expand_one(
         Some(tie) => {
             let mut acc: Vec<(usize, f64)> = Vec::new();
             for &(j, c) in tie {
-                expand_one(j, ties, reduced_index, state, out, blame)?;
+                expand_one(j, ties, reduced_index, state, out)?;
                 acc.extend(out[j].iter().map(|&(r, v)| (r, c * v)));
             }
             acc.sort_by_key(|e| e.0);

@@ -130,7 +130,6 @@ pub fn sparse_static_solution(model: &Model) -> Result<Option<StaticSolution>, S
     let sys = match assemble_sparse(model) {
         Ok(s) => s,
         Err(SparseAssemblyError::Stiffness(e)) => return Err(e),
-        Err(_) => return Ok(None),
     };
     if sys.dof() != sys.full_dof {
         return Ok(None);

@@ -104,6 +104,58 @@ fn rigid_connections_are_eliminated_exactly() {
 }
 
 #[test]
+fn rigid_connections_that_close_loops_are_eliminated_exactly() {
+    let mut model = lattice(6, 5, true);
+    let mut set = |name: &str, kind: RigidKind| {
+        let c = model
+            .connections
+            .iter_mut()
+            .find(|c| c.name == name)
+            .unwrap_or_else(|| panic!("{name}"));
+        c.stiffness = StiffnessForm::Rigid(kind);
+    };
+    // A welded square frame, a ring of ball joints, and a loop through the
+    // ground (two tiles welded to it and to each other).
+    for name in ["linkx1_1", "linkx1_2", "linky0_2", "linky1_2"] {
+        set(name, RigidKind::All);
+    }
+    for name in ["linkx4_2", "linkx4_3", "linky3_3", "linky4_3"] {
+        set(name, RigidKind::Translation);
+    }
+    for name in ["leg5_0_0", "leg5_1_0", "linky5_1"] {
+        set(name, RigidKind::All);
+    }
+    let dense = solve(&model).unwrap();
+    let sp = sparse(&model, Selection::Lowest(20));
+    // The loops' redundant equations are dropped, no more: as many
+    // coordinates are left as the dense null space keeps.
+    assert_eq!(sp.solver.total_modes, dense.modes.len());
+    assert_same_lowest(&model, 20);
+}
+
+#[test]
+fn a_large_model_welded_into_one_body_is_solved_on_its_six_coordinates() {
+    // 120 plates (720 coordinates) welded into one rigid body on its legs:
+    // the automatic choice solves the six coordinates left densely.
+    let mut model = plate_row(120);
+    for c in model.connections.iter_mut().filter(|c| c.body_b.is_some()) {
+        c.stiffness = StiffnessForm::Rigid(RigidKind::All);
+    }
+    assert!(model.dof_count() > modescope::solve::partial::DENSE_MAX_DOF);
+    let set = solve_selected(&model, Selection::Lowest(4), SolverChoice::Auto).unwrap();
+    assert_eq!(set.solver.method, "dense");
+    assert_eq!(set.solver.total_modes, 6);
+    assert!(!set.solver.complete);
+    let dense = solve(&model).unwrap();
+    assert_eq!(dense.modes.len(), 6);
+    assert_eq!(set.modes.len(), 4);
+    for (d, s) in dense.modes.iter().zip(&set.modes) {
+        assert!((d.frequency_hz / s.frequency_hz - 1.0).abs() < 1e-9);
+        assert!(modescope::solve::shape_mac(&model, &d.shape, &s.shape) > 1.0 - 1e-9);
+    }
+}
+
+#[test]
 fn a_band_holds_every_mode_in_it() {
     let model = lattice(8, 6, true);
     let dense = solve(&model).unwrap();

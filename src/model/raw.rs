@@ -50,6 +50,7 @@ pub struct RawModel {
 
 /// The model's `damping` object as written (spec §5).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(expecting = "an object such as {\"modal_ratio\": 0.02}")]
 pub struct RawDamping {
     /// Viscous damping ratio ζ of every mode (fraction of critical, 0 ≤ ζ < 1);
     /// default 0.02.
@@ -130,6 +131,7 @@ pub struct RawConnection {
 
 /// The floor condition as written.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(expecting = "an object such as {\"condition\": \"free\"}")]
 pub struct RawFloor {
     /// `"as_modeled"` (the default), `"free"`, `"bolted"` or `"compliant"`.
     #[serde(default)]

@@ -70,6 +70,10 @@ const CORPUS: &[(&str, &[&str])] = &[
         &["floor.condition", "unknown floor condition `floating`"],
     ),
     (
+        "floor_as_word",
+        &["floor", "an object such as {\"condition\": \"free\"}"],
+    ),
+    (
         "compliant_no_stiffness",
         &["floor.stiffness", "needs a `stiffness`"],
     ),

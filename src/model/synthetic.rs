@@ -116,38 +116,19 @@ pub fn lattice(nx: usize, ny: usize, irregular: bool) -> Model {
                 &[(-0.15, -0.15), (0.15, -0.15), (0.15, 0.15), (-0.15, 0.15)]
             };
             for (k, (dx, dy)) in legs.iter().enumerate() {
-                connections.push(Connection {
-                    name: format!("leg{ix}_{iy}_{k}"),
-                    body_a: Some(i),
-                    body_b: None,
-                    point: com + Vector3::new(*dx, *dy, -0.3),
-                    role: Some("mount".into()),
-                    stiffness: StiffnessForm::Diagonal {
-                        k: vec![2e5 * wobble, 2e5, 1e6 / wobble],
-                        axes: None,
-                    },
-                    loss_factor: None,
-                });
+                let point = com + Vector3::new(*dx, *dy, -0.3);
+                connections.push(tile_leg(format!("leg{ix}_{iy}_{k}"), i, point, wobble));
             }
-            let mut link = |other: usize, dir: Vector3<f64>, name: String| {
-                connections.push(Connection {
-                    name,
-                    body_a: Some(other),
-                    body_b: Some(i),
-                    point: com - dir * 0.25,
-                    role: Some("stage".into()),
-                    stiffness: StiffnessForm::Diagonal {
-                        k: vec![5e6, 5e6 * wobble, 3e6, 2e3, 2e3, 1e3 * wobble],
-                        axes: None,
-                    },
-                    loss_factor: None,
-                });
-            };
+            let point = |dir: Vector3<f64>| com - dir * 0.25;
             if ix > 0 {
-                link(id(ix - 1, iy), Vector3::x(), format!("linkx{ix}_{iy}"));
+                let name = format!("linkx{ix}_{iy}");
+                let other = id(ix - 1, iy);
+                connections.push(tile_link(name, other, i, point(Vector3::x()), wobble));
             }
             if iy > 0 {
-                link(id(ix, iy - 1), Vector3::y(), format!("linky{ix}_{iy}"));
+                let name = format!("linky{ix}_{iy}");
+                let other = id(ix, iy - 1);
+                connections.push(tile_link(name, other, i, point(Vector3::y()), wobble));
             }
         }
     }
@@ -158,6 +139,40 @@ pub fn lattice(nx: usize, ny: usize, irregular: bool) -> Model {
         connections,
         floor: Floor::AsModeled,
         damping: Default::default(),
+    }
+}
+
+/// A tile's leg: a spring from body `body` to the ground at `point`, m
+/// (2·10⁵ N/m across, 10⁶ N/m along z, both scaled by `wobble`).
+fn tile_leg(name: String, body: usize, point: Vector3<f64>, wobble: f64) -> Connection {
+    Connection {
+        name,
+        body_a: Some(body),
+        body_b: None,
+        point,
+        role: Some("mount".into()),
+        stiffness: StiffnessForm::Diagonal {
+            k: vec![2e5 * wobble, 2e5, 1e6 / wobble],
+            axes: None,
+        },
+        loss_factor: None,
+    }
+}
+
+/// The 6×6 spring between neighbouring tiles `a` and `b` at `point`, m
+/// (5·10⁶ and 3·10⁶ N/m, 10³–2·10³ N·m/rad, scaled by `wobble`).
+fn tile_link(name: String, a: usize, b: usize, point: Vector3<f64>, wobble: f64) -> Connection {
+    Connection {
+        name,
+        body_a: Some(a),
+        body_b: Some(b),
+        point,
+        role: Some("stage".into()),
+        stiffness: StiffnessForm::Diagonal {
+            k: vec![5e6, 5e6 * wobble, 3e6, 2e3, 2e3, 1e3 * wobble],
+            axes: None,
+        },
+        loss_factor: None,
     }
 }
 
@@ -197,18 +212,8 @@ pub fn block(nx: usize, ny: usize, nz: usize) -> Model {
                         .iter()
                         .enumerate()
                     {
-                        connections.push(Connection {
-                            name: format!("leg{ix}_{iy}_{k}"),
-                            body_a: Some(i),
-                            body_b: None,
-                            point: com + Vector3::new(*dx, *dy, -0.3),
-                            role: Some("mount".into()),
-                            stiffness: StiffnessForm::Diagonal {
-                                k: vec![2e5 * wobble, 2e5, 1e6 / wobble],
-                                axes: None,
-                            },
-                            loss_factor: None,
-                        });
+                        let point = com + Vector3::new(*dx, *dy, -0.3);
+                        connections.push(tile_leg(format!("leg{ix}_{iy}_{k}"), i, point, wobble));
                     }
                 }
                 let neighbours = [
@@ -225,18 +230,8 @@ pub fn block(nx: usize, ny: usize, nz: usize) -> Model {
                         1 => id(ix, iy - 1, iz),
                         _ => id(ix, iy, iz - 1),
                     };
-                    connections.push(Connection {
-                        name: format!("link{word}{ix}_{iy}_{iz}"),
-                        body_a: Some(other),
-                        body_b: Some(i),
-                        point: com - dir * 0.25,
-                        role: Some("stage".into()),
-                        stiffness: StiffnessForm::Diagonal {
-                            k: vec![5e6, 5e6 * wobble, 3e6, 2e3, 2e3, 1e3 * wobble],
-                            axes: None,
-                        },
-                        loss_factor: None,
-                    });
+                    let name = format!("link{word}{ix}_{iy}_{iz}");
+                    connections.push(tile_link(name, other, i, com - dir * 0.25, wobble));
                 }
             }
         }

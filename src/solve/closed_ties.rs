@@ -181,7 +181,7 @@ fn eliminate(rows: Vec<Tie>, own: impl Fn(usize) -> bool) -> Vec<(usize, Tie)> {
 }
 
 /// Terms summed by coordinate, ascending, zeros dropped.
-fn merge(mut terms: Vec<(usize, f64)>) -> Tie {
+pub(super) fn merge(mut terms: Vec<(usize, f64)>) -> Tie {
     terms.sort_by_key(|e| e.0);
     let mut merged: Tie = Vec::with_capacity(terms.len());
     for (j, v) in terms {

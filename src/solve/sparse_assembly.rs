@@ -16,7 +16,7 @@ use nalgebra::{DMatrix, Matrix6};
 use rayon::prelude::*;
 
 use super::assembly::{active_connections, body_mass, ActiveConnection, PARALLEL_CONNECTIONS};
-use super::closed_ties::closed_loop_ties;
+use super::closed_ties::{closed_loop_ties, merge};
 use super::symmetric_build::BodyBlocks;
 use crate::model::{Model, RigidKind};
 
@@ -278,16 +278,7 @@ fn expand_one(
                 expand_one(j, ties, reduced_index, state, out)?;
                 acc.extend(out[j].iter().map(|&(r, v)| (r, c * v)));
             }
-            acc.sort_by_key(|e| e.0);
-            let mut merged: Vec<(usize, f64)> = Vec::with_capacity(acc.len());
-            for (r, v) in acc {
-                match merged.last_mut() {
-                    Some(last) if last.0 == r => last.1 += v,
-                    _ => merged.push((r, v)),
-                }
-            }
-            merged.retain(|&(_, v)| v != 0.0);
-            merged
+            merge(acc)
         }
     };
     out[i] = row;

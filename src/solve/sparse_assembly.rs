@@ -236,8 +236,10 @@ fn add_tie(
     Ok(())
 }
 
-/// Every model coordinate in terms of the free ones (recursive
-/// substitution; a cycle means redundant ties).
+/// Every model coordinate in terms of the free ones (substitution, depth
+/// first; a cycle means ties that close a loop). The depth is kept on a
+/// list of our own, not the call stack: a chain of welds listed from its
+/// free end is as deep as it is long, and a solver thread's stack is 2 MiB.
 fn resolve(ties: &[Option<Tie>]) -> Result<Vec<Vec<(usize, f64)>>, Circular> {
     let n = ties.len();
     let mut reduced_index = vec![usize::MAX; n];
@@ -248,42 +250,48 @@ fn resolve(ties: &[Option<Tie>]) -> Result<Vec<Vec<(usize, f64)>>, Circular> {
             next += 1;
         }
     }
-    // 0 = not visited, 1 = in progress, 2 = done.
+    // 0 = not visited, 1 = on the path, 2 = done.
     let mut state = vec![0u8; n];
     let mut out: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n];
-    for i in 0..n {
-        expand_one(i, ties, &reduced_index, &mut state, &mut out)?;
-    }
-    Ok(out)
-}
-
-fn expand_one(
-    i: usize,
-    ties: &[Option<Tie>],
-    reduced_index: &[usize],
-    state: &mut [u8],
-    out: &mut [Vec<(usize, f64)>],
-) -> Result<(), Circular> {
-    match state[i] {
-        2 => return Ok(()),
-        1 => return Err(Circular),
-        _ => {}
-    }
-    state[i] = 1;
-    let row = match &ties[i] {
-        None => vec![(reduced_index[i], 1.0)],
-        Some(tie) => {
+    let mut path: Vec<usize> = Vec::new();
+    for root in 0..n {
+        if state[root] == 2 {
+            continue;
+        }
+        path.push(root);
+        while let Some(&i) = path.last() {
+            let Some(tie) = &ties[i] else {
+                out[i] = vec![(reduced_index[i], 1.0)];
+                state[i] = 2;
+                path.pop();
+                continue;
+            };
+            state[i] = 1;
+            let mut waiting = None;
+            for &(j, _) in tie {
+                match state[j] {
+                    2 => {}
+                    1 => return Err(Circular),
+                    _ => {
+                        waiting = Some(j);
+                        break;
+                    }
+                }
+            }
+            if let Some(j) = waiting {
+                path.push(j);
+                continue;
+            }
             let mut acc: Vec<(usize, f64)> = Vec::new();
             for &(j, c) in tie {
-                expand_one(j, ties, reduced_index, state, out)?;
                 acc.extend(out[j].iter().map(|&(r, v)| (r, c * v)));
             }
-            merge(acc)
+            out[i] = merge(acc);
+            state[i] = 2;
+            path.pop();
         }
-    };
-    out[i] = row;
-    state[i] = 2;
-    Ok(())
+    }
+    Ok(out)
 }
 
 /// `y = A x` for a sparse matrix in full storage.
@@ -398,6 +406,42 @@ pub fn norm_one(a: &SparseColMat<usize, f64>) -> f64 {
 mod tests {
     use super::*;
     use crate::model::synthetic::lattice;
+
+    #[test]
+    fn a_long_chain_of_welds_resolves_on_a_small_stack() {
+        // 20 000 plates welded into one body, each weld listed with the
+        // next plate first: every plate's tie reads the next one's, so
+        // the substitution is 20 000 deep from the first plate.
+        use crate::model::{RigidKind, StiffnessForm};
+        let mut model = crate::model::synthetic::plate_row(20_000);
+        for c in model.connections.iter_mut().filter(|c| c.body_b.is_some()) {
+            std::mem::swap(&mut c.body_a, &mut c.body_b);
+            c.stiffness = StiffnessForm::Rigid(RigidKind::All);
+        }
+        let sys = std::thread::Builder::new()
+            .stack_size(256 * 1024)
+            .spawn(move || assemble_sparse(&model).map(|s| (s.dof(), s.expansion)))
+            .unwrap()
+            .join()
+            .expect("no stack overflow")
+            .unwrap();
+        let (dof, expansion) = sys;
+        assert_eq!(dof, 6);
+        // The first plate moves with the last (the one left free) as one
+        // rigid body: its translation along y reads the last plate's y and
+        // its rotation about z times the 10 km between them.
+        let y_first = &expansion[1];
+        assert!(y_first
+            .iter()
+            .any(|&(j, c)| j == 1 && (c - 1.0).abs() < 1e-12));
+        let lever = 0.5 * 19_999.0;
+        assert!(
+            y_first
+                .iter()
+                .any(|&(j, c)| j == 5 && (c.abs() - lever).abs() < 1e-6 * lever),
+            "{y_first:?}"
+        );
+    }
 
     #[test]
     fn a_block_product_equals_the_products_column_by_column_bit_for_bit() {

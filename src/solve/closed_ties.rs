@@ -22,7 +22,8 @@ use nalgebra::DMatrix;
 use super::assembly::ActiveConnection;
 use crate::model::RigidKind;
 
-/// One tie: a coordinate as `Σ c · q_j` over free model coordinates.
+/// One exact tie: a tied coordinate as `Σ c · q_j` over model coordinates
+/// (free ones only, once every tie is resolved).
 pub(super) type Tie = Vec<(usize, f64)>;
 
 /// A pivot below this share of the largest entry of a connection's

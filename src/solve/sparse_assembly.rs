@@ -16,7 +16,7 @@ use nalgebra::{DMatrix, Matrix6};
 use rayon::prelude::*;
 
 use super::assembly::{active_connections, body_mass, ActiveConnection, PARALLEL_CONNECTIONS};
-use super::closed_ties::{closed_loop_ties, merge};
+use super::closed_ties::{closed_loop_ties, merge, Tie};
 use super::symmetric_build::BodyBlocks;
 use crate::model::{Model, RigidKind};
 
@@ -73,10 +73,6 @@ impl SparseSystem {
         self.reduced_to_full.iter().map(|&i| q[i]).collect()
     }
 }
-
-/// One exact tie: the slave coordinate as `Σ c · q_j` over model
-/// coordinates.
-type Tie = Vec<(usize, f64)>;
 
 /// Connections whose stiffness blocks are multiplied before they are
 /// summed (about 1 MB of products).
@@ -170,19 +166,27 @@ fn master_slave(
 /// Every model coordinate in terms of the free ones, from ties that read
 /// free coordinates only.
 fn expansion_of(ties: &[Option<Tie>]) -> Vec<Vec<(usize, f64)>> {
-    let mut reduced_index = vec![usize::MAX; ties.len()];
-    let mut next = 0;
-    for (i, tie) in ties.iter().enumerate() {
-        if tie.is_none() {
-            reduced_index[i] = next;
-            next += 1;
-        }
-    }
+    let reduced_index = reduced_indices(ties);
     ties.iter()
         .enumerate()
         .map(|(i, tie)| match tie {
             None => vec![(reduced_index[i], 1.0)],
             Some(tie) => tie.iter().map(|&(j, c)| (reduced_index[j], c)).collect(),
+        })
+        .collect()
+}
+
+/// Each free coordinate's place among the reduced ones (`usize::MAX` for
+/// a tied one).
+fn reduced_indices(ties: &[Option<Tie>]) -> Vec<usize> {
+    let mut next = 0;
+    ties.iter()
+        .map(|tie| match tie {
+            None => {
+                next += 1;
+                next - 1
+            }
+            Some(_) => usize::MAX,
         })
         .collect()
 }
@@ -242,14 +246,7 @@ fn add_tie(
 /// free end is as deep as it is long, and a solver thread's stack is 2 MiB.
 fn resolve(ties: &[Option<Tie>]) -> Result<Vec<Vec<(usize, f64)>>, Circular> {
     let n = ties.len();
-    let mut reduced_index = vec![usize::MAX; n];
-    let mut next = 0;
-    for i in 0..n {
-        if ties[i].is_none() {
-            reduced_index[i] = next;
-            next += 1;
-        }
-    }
+    let reduced_index = reduced_indices(ties);
     // 0 = not visited, 1 = on the path, 2 = done.
     let mut state = vec![0u8; n];
     let mut out: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n];

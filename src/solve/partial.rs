@@ -26,7 +26,7 @@ use super::modes::{describe_modes, ModeEntry, SolverReport};
 use super::shifted::{Pencil, ShiftedFactor};
 use super::shifts::{
     count, exact_rigid_modes, floating_far_factor, guessed_shift, guessed_shift_from,
-    just_below_lowest, near_shift, rigid_guess, split_shift, Guess, RigidGuess,
+    just_below_lowest, near_shift, rigid_guess, split_shift, Guess, Probed, RigidGuess,
 };
 use super::slicing::{factor_at, Slicer, SLICED_ABOVE, SLICED_ABOVE_FLOATING};
 use super::sparse_assembly::{assemble_sparse, norm_one, SparseAssemblyError, SparseSystem};
@@ -611,26 +611,26 @@ impl OneSpace<'_> {
         let far = self.problem(&far_factor);
         let mut below_shift = Vec::new();
         let near = if !cold {
-            None
+            Probed::Far(warm_start)
         } else {
             match above.and_then(|(at, below)| split_shift(at, below, &far, wanted)) {
                 Some((near, local)) => {
                     below_shift = local;
-                    Some(near)
+                    Probed::Near(near)
                 }
                 None => near_shift(pencil, symbolic, &far, wanted, &[])?,
             }
         };
         Ok(match near {
-            Some((factor, start, s)) => Operator {
+            Probed::Near((factor, start, s)) => Operator {
                 factor,
                 start,
                 shift: Some(s),
                 below_shift,
             },
-            None => Operator {
+            Probed::Far(start) => Operator {
                 factor: far_factor,
-                start: warm_start,
+                start,
                 shift: None,
                 below_shift,
             },

@@ -24,9 +24,22 @@ use crate::model::Model;
 /// there, and the shift, rad²/s².
 pub(super) type NearShift = (ShiftedFactor, Vec<Vec<f64>>, f64);
 
+/// Where a probe from the far shift leaves a cold solve.
+pub(super) enum Probed {
+    /// A shift just below the wanted modes: its factor, the vectors to
+    /// start from there, and the shift.
+    Near(NearShift),
+    /// The far shift stays (the wanted modes are not crowded, a mechanism
+    /// sits at zero, or no shift near them is positive definite), and the
+    /// probe's Ritz vectors are the start: a second space from random
+    /// vectors would build the probe's columns again (on a plate held at
+    /// its edges, seven block solves of twelve).
+    Far(Vec<Vec<f64>>),
+}
+
 /// The factor at a shift just below the wanted modes, and the vectors to
-/// start from there, or `None` when the far shift should stay (the wanted
-/// modes are not crowded, or no shift near them is positive definite).
+/// start from there, or the far shift with the probe's vectors
+/// ([`Probed`]).
 ///
 /// One Krylov space at the far shift gives Ritz values `l₁ ≤ … ≤ l_w`,
 /// each at least the eigenvalue of its rank. The shift tried first lies
@@ -40,23 +53,24 @@ pub(super) fn near_shift(
     far: &LanczosProblem<'_>,
     wanted: usize,
     start: &[Vec<f64>],
-) -> Result<Option<NearShift>, SolveError> {
+) -> Result<Probed, SolveError> {
     if wanted == 0 {
-        return Ok(None);
+        return Ok(Probed::Far(Vec::new()));
     }
     let ritz = probe(far, wanted, &[], start)?;
     let (Some(first), Some(last)) = (ritz.first(), ritz.last()) else {
-        return Ok(None);
+        return Ok(Probed::Far(Vec::new()));
     };
+    let stay = || Ok(Probed::Far(ritz.iter().map(|p| p.vector.clone()).collect()));
     if ritz.iter().all(|p| p.residual <= RESIDUAL_TOLERANCE) || first.value <= 0.0 {
         // Everything converged already, or a mechanism sits at zero.
-        return Ok(None);
+        return stay();
     }
     let (l1, lw) = (first.value, last.value);
     // Well separated seen from the far shift (the spread is most of the
     // lowest value's distance to it): it sees the modes apart already.
     if lw - l1 > 2.0 * (l1 - far.factor.sigma) {
-        return Ok(None);
+        return stay();
     }
     let spread = (lw - l1).max(1e-3 * l1);
     let start: Vec<Vec<f64>> = ritz.iter().take(12).map(|p| p.vector.clone()).collect();
@@ -72,11 +86,11 @@ pub(super) fn near_shift(
             break;
         }
         if let Ok(f) = pencil.factor_llt(symbolic, sigma) {
-            return Ok(Some((f, start, sigma)));
+            return Ok(Probed::Near((f, start, sigma)));
         }
         below *= 4.0;
     }
-    Ok(None)
+    stay()
 }
 
 /// The far shift of a free-floating model: `−10⁻¹⁰ max Kᵢᵢ/Mᵢᵢ`, much
@@ -458,6 +472,60 @@ mod tests {
             guess.is_none_or(|s| s < lambda1),
             "σ {guess:?} λ₁ {lambda1}"
         );
+    }
+
+    #[test]
+    fn a_probe_that_keeps_the_far_shift_hands_on_its_ritz_vectors() {
+        // A plate of tiles held at its edges only: its lowest modes are
+        // the plate's drum modes, far below the rigid motions' guess and
+        // well apart seen from the far shift, so the far shift stays.
+        let (nx, ny) = (12, 10);
+        let mut model = lattice(nx, ny, true);
+        let inner = |name: &str| {
+            let Some(rest) = name.strip_prefix("leg") else {
+                return false;
+            };
+            let mut it = rest.split('_').map(|v| v.parse::<usize>().unwrap());
+            let (ix, iy) = (it.next().unwrap(), it.next().unwrap());
+            ix > 0 && iy > 0 && ix + 1 < nx && iy + 1 < ny
+        };
+        model.connections.retain(|c| !inner(&c.name));
+        let sys = assemble_sparse(&model).unwrap();
+        let pencil = Pencil::of_system(&sys);
+        let symbolic = pencil.analyse().unwrap();
+        let scale = diagonal_ratio_max(&sys);
+        let far_factor = pencil.factor_llt(&symbolic, -1e-6 * scale).unwrap();
+        let far = LanczosProblem::of_system(&sys, &far_factor);
+        let Probed::Far(start) = near_shift(&pencil, &symbolic, &far, 20, &[]).unwrap() else {
+            panic!("the drum modes are apart seen from the far shift");
+        };
+        // The probe's vectors are nearly the lowest modes already: their
+        // Rayleigh quotients lie within 1e-6 of the eigenvalues, and a
+        // solve from them finds the dense solve's lowest 20.
+        let dense = solve(&model).unwrap();
+        assert_eq!(start.len(), 20);
+        for (v, d) in start.iter().zip(&dense.modes) {
+            let (mut kv, mut mv) = (vec![0.0; v.len()], vec![0.0; v.len()]);
+            sparse_matvec(&sys.stiffness, v, &mut kv);
+            sparse_matvec(&sys.mass, v, &mut mv);
+            let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+            let rayleigh = dot(v, &kv) / dot(v, &mv);
+            assert!(
+                (rayleigh / d.eigenvalue - 1.0).abs() < 1e-6,
+                "{rayleigh} {}",
+                d.eigenvalue
+            );
+        }
+        let pairs = lowest_pairs(&far, 20, &[], &start).unwrap();
+        assert_eq!(pairs.len(), 20);
+        for (p, d) in pairs.iter().zip(&dense.modes) {
+            assert!(
+                (p.value / d.eigenvalue - 1.0).abs() < 1e-9,
+                "{} {}",
+                p.value,
+                d.eigenvalue
+            );
+        }
     }
 
     #[test]

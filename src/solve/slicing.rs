@@ -20,6 +20,7 @@ use faer::sparse::linalg::cholesky::SymbolicCholesky;
 
 use super::lanczos::{lowest_pairs, EigenPair, LanczosProblem};
 use super::shifted::{Pencil, ShiftedFactor};
+use super::shifts::count;
 use super::sparse_assembly::SparseSystem;
 use super::SolveError;
 
@@ -78,44 +79,87 @@ impl Slicer<'_> {
         let (pencil, symbolic) = (self.pencil, self.symbolic);
         let (mut factor, below_lo) = lower;
         let mut start = start.to_vec();
-        let (mut a, mut below_a) = (factor.sigma, below_lo);
+        let mut below_a = below_lo;
         let mut found: Vec<EigenPair> = Vec::new();
         while below_a < count_hi {
-            let remaining = count_hi - below_a;
-            let problem = LanczosProblem {
-                k: &self.sys.stiffness,
-                m: &self.sys.mass,
-                factor: &factor,
-                k_norm: self.norms.0,
-                m_norm: self.norms.1,
-            };
             let take = std::mem::take(&mut start);
-            if remaining <= SLICE_MODES + SLICE_MODES / 2 {
-                let mut last = lowest_pairs(&problem, remaining, self.deflated, &take)?;
-                self.complete(&problem, &mut last, a, hi, remaining)?;
-                found.extend(last);
-                break;
-            }
-            let mut pairs = lowest_pairs(&problem, SLICE_MODES, self.deflated, &take)?;
-            // One on the edge to rounding belongs to the slice below.
-            pairs.retain(|p| p.value >= a);
-            let Some(cut) = widest_gap(&pairs) else {
-                return Err(SolveError::Unconverged {
-                    found: found.len() + pairs.len(),
-                    wanted: count_hi - below_lo,
-                });
+            let outcome = match self.slice(&factor, below_a, hi, count_hi, &take) {
+                // A cluster too tight to tell apart from this edge (the
+                // segmented primary's lowest 177 lie within 0.25 %, and the
+                // first slice from under its rigid motions' guess found
+                // none of them): from just below its lowest member they
+                // stand apart, as a lowest-modes solve moves its shift.
+                Err(SolveError::Unconverged { .. }) => {
+                    factor = edge_below_next(pencil, symbolic, factor.sigma, below_a, hi)?;
+                    self.slice(&factor, below_a, hi, count_hi, &[])
+                }
+                other => other,
             };
-            let b = 0.5 * (pairs[cut].value + pairs[cut + 1].value);
-            let (next, below_b) = factor_at(pencil, symbolic, b)?;
-            let b = next.sigma;
-            let mut slice: Vec<EigenPair> = pairs.into_iter().filter(|p| p.value < b).collect();
-            let expected = below_b.checked_sub(below_a).ok_or(SolveError::Eigen)?;
-            self.complete(&problem, &mut slice, a, b, expected)?;
-            found.extend(slice);
-            (factor, a, below_a) = (next, b, below_b);
+            match outcome {
+                Ok(Slice::Last(last)) => {
+                    found.extend(last);
+                    break;
+                }
+                Ok(Slice::Cut(slice, (next, below_b))) => {
+                    found.extend(slice);
+                    (factor, below_a) = (next, below_b);
+                }
+                Err(SolveError::Unconverged { found: more, .. }) => {
+                    return Err(SolveError::Unconverged {
+                        found: found.len() + more,
+                        wanted: count_hi - below_lo,
+                    })
+                }
+                Err(e) => return Err(e),
+            }
         }
         found.sort_by(|x, y| x.value.total_cmp(&y.value));
         Ok((found, below_lo))
+    }
+
+    /// One slice from the factor at its lower edge `a` (`below_a`
+    /// eigenvalues under it, `count_hi` under the band's top `hi`): the
+    /// rest of the band when few enough remain, else the pairs up to a cut
+    /// at the widest gap, with the factor there and its count.
+    fn slice(
+        &self,
+        factor: &ShiftedFactor,
+        below_a: usize,
+        hi: f64,
+        count_hi: usize,
+        start: &[Vec<f64>],
+    ) -> Result<Slice, SolveError> {
+        let (pencil, symbolic) = (self.pencil, self.symbolic);
+        let a = factor.sigma;
+        let remaining = count_hi - below_a;
+        let problem = LanczosProblem {
+            k: &self.sys.stiffness,
+            m: &self.sys.mass,
+            factor,
+            k_norm: self.norms.0,
+            m_norm: self.norms.1,
+        };
+        if remaining <= SLICE_MODES + SLICE_MODES / 2 {
+            let mut last = lowest_pairs(&problem, remaining, self.deflated, start)?;
+            self.complete(&problem, &mut last, a, hi, remaining)?;
+            return Ok(Slice::Last(last));
+        }
+        let mut pairs = lowest_pairs(&problem, SLICE_MODES, self.deflated, start)?;
+        // One on the edge to rounding belongs to the slice below.
+        pairs.retain(|p| p.value >= a);
+        let Some(cut) = widest_gap(&pairs) else {
+            return Err(SolveError::Unconverged {
+                found: pairs.len(),
+                wanted: remaining,
+            });
+        };
+        let b = 0.5 * (pairs[cut].value + pairs[cut + 1].value);
+        let (next, below_b) = factor_at(pencil, symbolic, b)?;
+        let b = next.sigma;
+        let mut slice: Vec<EigenPair> = pairs.into_iter().filter(|p| p.value < b).collect();
+        let expected = below_b.checked_sub(below_a).ok_or(SolveError::Eigen)?;
+        self.complete(&problem, &mut slice, a, b, expected)?;
+        Ok(Slice::Cut(slice, (next, below_b)))
     }
 
     /// Makes `have` hold exactly the `expected` eigenpairs in `[a, b)` (the
@@ -159,6 +203,54 @@ impl Slicer<'_> {
                 wanted: expected,
             })
         }
+    }
+}
+
+/// Counts the search for a slice's edge may take: from a shift below
+/// zero to within `10⁻⁷` of an eigenvalue twelve decades under the band's
+/// top takes about seventy.
+const EDGE_BISECTIONS: usize = 100;
+
+/// What one slice found.
+enum Slice {
+    /// Every pair left in the band.
+    Last(Vec<EigenPair>),
+    /// The pairs below a cut, and the `LDLᵀ` at the cut with its count.
+    Cut(Vec<EigenPair>, (ShiftedFactor, usize)),
+}
+
+/// The `LDLᵀ` at a shift in `[a, hi)` just below the lowest eigenvalue
+/// above `a` (within `10⁻⁷` of it, relative), with the `below_a`
+/// eigenvalues under `a` still the only ones under it: bisection on
+/// Sturm counts, geometric once the lower end is positive, in at most
+/// [`EDGE_BISECTIONS`] counts (an eigenvalue at zero to rounding, a
+/// mechanism, would draw both ends to it for ever).
+fn edge_below_next(
+    pencil: &Pencil,
+    symbolic: &Arc<SymbolicCholesky<usize>>,
+    a: f64,
+    below_a: usize,
+    hi: f64,
+) -> Result<ShiftedFactor, SolveError> {
+    let (mut lo, mut up) = (a, hi);
+    for _ in 0..EDGE_BISECTIONS {
+        if up - lo <= 1e-7 * up.abs() {
+            break;
+        }
+        let mid = if lo > 0.0 {
+            (lo * up).sqrt()
+        } else {
+            0.5 * (lo + up)
+        };
+        if count(pencil, symbolic, mid)? == below_a {
+            lo = mid;
+        } else {
+            up = mid;
+        }
+    }
+    match factor_at(pencil, symbolic, lo)? {
+        (factor, below) if below == below_a => Ok(factor),
+        _ => Err(SolveError::Eigen),
     }
 }
 

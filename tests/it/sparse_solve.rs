@@ -397,3 +397,36 @@ fn a_soft_free_plate_gets_its_lowest_elastic_modes_as_the_dense_solve_does() {
     );
     assert_same_lowest(&model, 18);
 }
+
+/// A segmented mirror's segments, alike and coupled only through their
+/// subcells' ties (here a hundred times softer than the primary's), put
+/// their pistons, tips and tilts in a cluster a few tenths of a per cent
+/// wide. Seen from under the rigid motions' guess the cluster does not
+/// come apart (the first slice found none of it), so a sliced band from
+/// 0 Hz moves its first edge to just below the cluster's lowest member;
+/// every mode of the band comes out, as the dense solve has them.
+#[test]
+fn a_band_from_zero_over_a_tight_cluster_of_alike_segments_misses_no_mode() {
+    let mut model = modescope::model::synthetic::segmented_mirror(8.0, 1.0);
+    for c in model.connections.iter_mut() {
+        if let (true, StiffnessForm::Diagonal { k, .. }) =
+            (c.name.starts_with("tie"), &mut c.stiffness)
+        {
+            k.iter_mut().for_each(|x| *x *= 0.01);
+        }
+    }
+    let dense = solve(&model).unwrap();
+    let top = dense.modes[179].frequency_hz;
+    let lowest = dense.modes[0].frequency_hz;
+    assert!(top / lowest < 1.01, "a cluster: {lowest} .. {top} Hz");
+    let band = Selection::Band {
+        fmin_hz: 0.0,
+        fmax_hz: top * (1.0 + 1e-7),
+    };
+    let sp = sparse(&model, band);
+    assert_eq!(sp.modes.len(), 180);
+    for (d, s) in dense.modes.iter().zip(&sp.modes) {
+        assert_eq!(d.index, s.index);
+        assert!((d.frequency_hz / s.frequency_hz - 1.0).abs() < 1e-9);
+    }
+}

@@ -401,12 +401,20 @@ fn sparse_selected(
             complete,
             total_modes: n,
             sturm_checked_below: checked_below,
-            reason: format!(
-                "{} coordinates: shift-invert block Lanczos on the sparse pencil",
-                model.dof_count()
-            ),
+            reason: sparse_reason(n, model.dof_count()),
         },
     }))
+}
+
+/// The sparse solver's reason: the coordinates it solved on, and how many
+/// of the model's the exact constraints held (a bolted floor's ball
+/// joints, welds), which the total of modes leaves out too.
+fn sparse_reason(solved: usize, model_dof: usize) -> String {
+    let held = match model_dof.saturating_sub(solved) {
+        0 => String::new(),
+        h => format!(" ({model_dof} less {h} held by rigid connections)"),
+    };
+    format!("{solved} coordinates{held}: shift-invert block Lanczos on the sparse pencil")
 }
 
 /// A solve in one Krylov space (not sliced): the model, its pencil and

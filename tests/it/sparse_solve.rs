@@ -103,6 +103,43 @@ fn rigid_connections_are_eliminated_exactly() {
     assert_same_lowest(&model, 20);
 }
 
+/// The report names the coordinates the sparse solver worked on and how
+/// many the exact constraints held: of 70 plates' 420, three ball joints
+/// and two welds hold 3·3 + 2·6, and the modes total the rest.
+#[test]
+fn the_sparse_report_counts_the_coordinates_the_constraints_hold() {
+    let mut model = plate_row(70);
+    for (i, kind) in [
+        (3, RigidKind::All),
+        (11, RigidKind::Translation),
+        (20, RigidKind::Translation),
+        (30, RigidKind::Translation),
+        (40, RigidKind::All),
+    ] {
+        model.connections[i].stiffness = StiffnessForm::Rigid(kind);
+    }
+    let set = sparse(&model, Selection::Lowest(5));
+    let held = model.dof_count() - set.solver.total_modes;
+    assert_eq!(held, 3 * 3 + 2 * 6);
+    let solve = solve(&model).unwrap();
+    assert_eq!(set.solver.total_modes, solve.modes.len());
+    assert!(
+        set.solver.reason.starts_with(&format!(
+            "{} coordinates ({} less {held} held by rigid connections)",
+            set.solver.total_modes,
+            model.dof_count()
+        )),
+        "{}",
+        set.solver.reason
+    );
+    let free = sparse(&plate_row(70), Selection::Lowest(5));
+    assert!(
+        free.solver.reason.starts_with("420 coordinates:"),
+        "{}",
+        free.solver.reason
+    );
+}
+
 #[test]
 fn rigid_connections_that_close_loops_are_eliminated_exactly() {
     let mut model = lattice(6, 5, true);

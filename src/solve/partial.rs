@@ -17,8 +17,6 @@
 use std::sync::Arc;
 
 use faer::sparse::linalg::cholesky::SymbolicCholesky;
-use faer::sparse::SparseColMat;
-use faer::Mat;
 
 use super::eigen::generalized_eigen;
 use super::lanczos::{EigenPair, LanczosProblem, MAX_CYCLES};
@@ -166,18 +164,7 @@ fn reduced_dense(
     selection: Selection,
 ) -> Result<ModeSet, SolveError> {
     let n = sys.dof();
-    let dense = |a: &SparseColMat<usize, f64>| {
-        let a = a.as_ref();
-        let (col_ptr, rows, val) = (a.col_ptr(), a.row_idx(), a.val());
-        let mut out = Mat::<f64>::zeros(n, n);
-        for j in 0..n {
-            for p in col_ptr[j]..col_ptr[j + 1] {
-                out[(rows[p], j)] = val[p];
-            }
-        }
-        out
-    };
-    let (values, vectors) = generalized_eigen(&dense(&sys.stiffness), &dense(&sys.mass))?;
+    let (values, vectors) = generalized_eigen(&sys.stiffness.to_dense(), &sys.mass.to_dense())?;
     let f_max = values
         .iter()
         .map(|&l| frequency_from_eigenvalue(l))

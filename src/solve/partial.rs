@@ -26,7 +26,10 @@ use super::shifts::{
     count, exact_rigid_modes, floating_far_factor, guessed_shift, guessed_shift_from,
     just_below_lowest, near_shift, rigid_guess, split_shift, Guess, Probed, RigidGuess,
 };
-use super::slicing::{factor_at, Slicer, SLICED_ABOVE, SLICED_ABOVE_FLOATING};
+use super::slicing::{
+    factor_at, Slicer, LOWEST_IN_ONE_SPACE_DOF, LOWEST_SLICED_ABOVE_LARGE, SLICED_ABOVE,
+    SLICED_ABOVE_FLOATING,
+};
 use super::sparse_assembly::{assemble_sparse, norm_one, SparseAssemblyError, SparseSystem};
 use super::sturm::{first_try_cycles, SturmCheck, EARLY_COUNT_MIN_DOF};
 use super::{frequency_from_eigenvalue, rigid_threshold_hz, solve, ModeSet, SolveError};
@@ -289,6 +292,14 @@ fn sparse_selected(
         norms: (k_norm, m_norm),
         deflated: &rigid_vectors,
     };
+    // From 0 Hz, the slices start where a cold lowest-modes solve would.
+    let zero_edge = || -> Result<Option<BandEdge>, SolveError> {
+        if rigid.is_empty() {
+            grounded_band_edge(model, sys, &pencil, &symbolic, sigma).map(Some)
+        } else {
+            floating_band_edge(&pencil, &symbolic, threshold_hz, rigid.len())
+        }
+    };
     let sliced = match (selection, lambda_max) {
         (Selection::Band { fmin_hz, .. }, Some(lmax))
             if wanted.saturating_sub(first_index) > sliced_above(&rigid) =>
@@ -296,29 +307,35 @@ fn sparse_selected(
             let edge = if fmin_hz > 0.0 {
                 let lmin = (2.0 * std::f64::consts::PI * fmin_hz).powi(2);
                 Some((factor_at(&pencil, &symbolic, lmin)?, Vec::new()))
-            } else if rigid.is_empty() {
-                Some(grounded_band_edge(model, sys, &pencil, &symbolic, sigma)?)
             } else {
-                floating_band_edge(&pencil, &symbolic, threshold_hz, rigid.len())?
+                zero_edge()?
             };
             match edge {
                 Some((lower, start)) => Some(slicer.band(lower, lmax, &start, wanted)?),
                 None => None,
             }
         }
+        // Many lowest modes as a band of as many would be: in slices.
+        (Selection::Lowest(_), _) if wanted > lowest_sliced_above(&rigid, n) => {
+            match zero_edge()? {
+                Some((lower, start)) => Some(slicer.lowest(lower, wanted, lambda_scale, &start)?),
+                None => None,
+            }
+        }
         _ => None,
     };
-    let is_sliced = sliced.is_some();
+    let slices = sliced.as_ref().map(|s| s.slices);
     // The rigid-body modes heading `pairs` (a sliced band holds them only
     // when it starts at 0 Hz).
     let mut rigid_count = rigid.len();
-    let (pairs, checked_below, shift, offset) = if let Some((pairs, below)) = sliced {
+    let (pairs, checked_below, shift, offset) = if let Some(sliced) = sliced {
+        let (checked, below) = (Some(sliced.checked_below), sliced.below_lo);
         if first_index == 0 && !rigid.is_empty() {
-            let all: Vec<EigenPair> = rigid.iter().cloned().chain(pairs).collect();
-            (all, lambda_max, None, below - rigid.len())
+            let all: Vec<EigenPair> = rigid.iter().cloned().chain(sliced.pairs).collect();
+            (all, checked, None, below - rigid.len())
         } else {
             rigid_count = 0;
-            (pairs, lambda_max, None, below)
+            (sliced.pairs, checked, None, below)
         }
     } else {
         let one = OneSpace {
@@ -365,7 +382,7 @@ fn sparse_selected(
         });
     }
     // A sliced band's hundreds of modes are no start for a slider's step.
-    warm.vectors = if is_sliced {
+    warm.vectors = if slices.is_some() {
         Vec::new()
     } else {
         pairs
@@ -388,20 +405,26 @@ fn sparse_selected(
             complete,
             total_modes: n,
             sturm_checked_below: checked_below,
-            reason: sparse_reason(n, model.dof_count()),
+            reason: sparse_reason(n, model.dof_count(), slices),
         },
     }))
 }
 
 /// The sparse solver's reason: the coordinates it solved on, and how many
 /// of the model's the exact constraints held (a bolted floor's ball
-/// joints, welds), which the total of modes leaves out too.
-fn sparse_reason(solved: usize, model_dof: usize) -> String {
+/// joints, welds), which the total of modes leaves out too; and in how many
+/// slices of the spectrum a wide band or many lowest modes were solved.
+fn sparse_reason(solved: usize, model_dof: usize, slices: Option<usize>) -> String {
     let held = match model_dof.saturating_sub(solved) {
         0 => String::new(),
         h => format!(" ({model_dof} less {h} held by rigid connections)"),
     };
-    format!("{solved} coordinates{held}: shift-invert block Lanczos on the sparse pencil")
+    let sliced = match slices {
+        Some(1) => ", in one slice of the spectrum".to_string(),
+        Some(s) => format!(", in {s} slices of the spectrum"),
+        None => String::new(),
+    };
+    format!("{solved} coordinates{held}: shift-invert block Lanczos on the sparse pencil{sliced}")
 }
 
 /// A solve in one Krylov space (not sliced): the model, its pencil and
@@ -476,6 +499,7 @@ impl OneSpace<'_> {
             band_count: self.lambda_max.map(|_| wanted),
             lambda_scale: self.lambda_scale,
             max_cycles: MAX_CYCLES,
+            below_edge: 0,
         };
         // A grounded model has a way on when the first operator does not
         // resolve the modes (the shift just below the lowest, below), so
@@ -640,6 +664,15 @@ fn sliced_above(rigid: &[EigenPair]) -> usize {
         SLICED_ABOVE
     } else {
         SLICED_ABOVE_FLOATING
+    }
+}
+
+/// Above how many lowest modes a model of `n` coordinates with these
+/// exact rigid-body modes is solved in slices.
+fn lowest_sliced_above(rigid: &[EigenPair], n: usize) -> usize {
+    match rigid.is_empty() && n >= LOWEST_IN_ONE_SPACE_DOF {
+        true => LOWEST_SLICED_ABOVE_LARGE,
+        false => sliced_above(rigid),
     }
 }
 

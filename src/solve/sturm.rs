@@ -26,6 +26,10 @@ pub(super) struct SturmCheck<'a> {
     pub(super) lambda_scale: f64,
     /// Full Krylov spaces the solve may build before it gives up.
     pub(super) max_cycles: usize,
+    /// Eigenvalues below the operator's shift that the set leaves out (a
+    /// slice's lower edge above the modes of the slices before): every
+    /// count is taken less these.
+    pub(super) below_edge: usize,
 }
 
 impl SturmCheck<'_> {
@@ -45,9 +49,9 @@ impl SturmCheck<'_> {
             self.lowest_with_early_count(problem, elastic_wanted, rigid_vecs, warm_start)?;
         pairs.extend(found);
         pairs.sort_by(|a, b| a.value.total_cmp(&b.value));
-        if let Some((point, Some(expected))) = early {
+        if let Some((point, Some(counted))) = early {
             let below = pairs.iter().filter(|p| p.value < point).count();
-            if below == expected && below >= wanted {
+            if Some(below) == counted.checked_sub(self.below_edge) && below >= wanted {
                 return Ok((pairs, Some(point)));
             }
         }
@@ -64,7 +68,7 @@ impl SturmCheck<'_> {
             // A band's edge was counted before the solve (it set `wanted`).
             let expected = match (self.lambda_max, self.band_count) {
                 (Some(edge), Some(c)) if point == edge => c,
-                _ => count(self.pencil, self.symbolic, point)?,
+                _ => self.count_above_edge(point)?,
             };
             let found = pairs.iter().filter(|p| p.value < point).count();
             if expected <= found {
@@ -121,8 +125,16 @@ impl SturmCheck<'_> {
         };
         let point = lowest_copy - self.margin(lowest_copy);
         let found = pairs.iter().filter(|p| p.value < point).count();
-        let expected = count(self.pencil, self.symbolic, point)?;
+        let expected = self.count_above_edge(point)?;
         Ok((expected <= found).then_some(point))
+    }
+
+    /// The eigenvalues below `point` (rad²/s²) and above the edge
+    /// ([`SturmCheck::below_edge`] less than the whole count).
+    fn count_above_edge(&self, point: f64) -> Result<usize, SolveError> {
+        count(self.pencil, self.symbolic, point)?
+            .checked_sub(self.below_edge)
+            .ok_or(SolveError::Eigen)
     }
 
     /// How far above the last wanted eigenvalue the count is taken,
@@ -302,6 +314,7 @@ mod tests {
             band_count: None,
             lambda_scale: diagonal_ratio_max(&sys),
             max_cycles: MAX_CYCLES,
+            below_edge: 0,
         };
         let wanted = 12;
         let (pairs, early) = check

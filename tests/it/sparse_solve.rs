@@ -28,7 +28,9 @@ fn assert_same_mode(d: &modescope::solve::Mode, s: &modescope::solve::Mode, fmax
     );
 }
 
-fn assert_same_lowest(model: &Model, n: usize) {
+/// The lowest `n` modes by the sparse solver are the dense solve's (their
+/// frequencies, residuals and shapes); both sets are returned.
+fn assert_same_lowest(model: &Model, n: usize) -> (ModeSet, ModeSet) {
     let dense = solve(model).unwrap();
     let sp = sparse(model, Selection::Lowest(n));
     assert_eq!(sp.modes.len(), n);
@@ -59,6 +61,7 @@ fn assert_same_lowest(model: &Model, n: usize) {
             d.index
         );
     }
+    (dense, sp)
 }
 
 #[test]
@@ -435,15 +438,10 @@ fn a_soft_free_plate_gets_its_lowest_elastic_modes_as_the_dense_solve_does() {
     assert_same_lowest(&model, 18);
 }
 
-/// A segmented mirror's segments, alike and coupled only through their
-/// subcells' ties (here a hundred times softer than the primary's), put
-/// their pistons, tips and tilts in a cluster a few tenths of a per cent
-/// wide. Seen from under the rigid motions' guess the cluster does not
-/// come apart (the first slice found none of it), so a sliced band from
-/// 0 Hz moves its first edge to just below the cluster's lowest member;
-/// every mode of the band comes out, as the dense solve has them.
-#[test]
-fn a_band_from_zero_over_a_tight_cluster_of_alike_segments_misses_no_mode() {
+/// A small segmented mirror whose segments' ties are a hundred times
+/// softer than the primary's: its pistons, tips and tilts crowd into a
+/// cluster a few tenths of a per cent wide.
+fn mirror_of_soft_ties() -> Model {
     let mut model = modescope::model::synthetic::segmented_mirror(8.0, 1.0);
     for c in model.connections.iter_mut() {
         if let (true, StiffnessForm::Diagonal { k, .. }) =
@@ -452,6 +450,19 @@ fn a_band_from_zero_over_a_tight_cluster_of_alike_segments_misses_no_mode() {
             k.iter_mut().for_each(|x| *x *= 0.01);
         }
     }
+    model
+}
+
+/// A segmented mirror's segments, alike and coupled only through their
+/// subcells' ties, put their pistons, tips and tilts in a cluster a few
+/// tenths of a per cent wide. Seen from under the rigid motions' guess the
+/// cluster does not come apart (the first slice found none of it), so a
+/// sliced band from 0 Hz moves its first edge to just below the cluster's
+/// lowest member; every mode of the band comes out, as the dense solve
+/// has them.
+#[test]
+fn a_band_from_zero_over_a_tight_cluster_of_alike_segments_misses_no_mode() {
+    let model = mirror_of_soft_ties();
     let dense = solve(&model).unwrap();
     let top = dense.modes[179].frequency_hz;
     let lowest = dense.modes[0].frequency_hz;
@@ -466,4 +477,37 @@ fn a_band_from_zero_over_a_tight_cluster_of_alike_segments_misses_no_mode() {
         assert_eq!(d.index, s.index);
         assert!((d.frequency_hz / s.frequency_hz - 1.0).abs() < 1e-9);
     }
+}
+
+/// More lowest modes than one space is asked for come slice by slice, as a
+/// band of as many would: over the same cluster and past it, every one
+/// as the dense solve has it (frequency, residual, shape), numbered alike,
+/// and the Sturm count's point lies just above the last.
+#[test]
+fn many_lowest_modes_over_a_tight_cluster_come_in_slices_and_miss_none() {
+    let model = mirror_of_soft_ties();
+    // Not 190: the 190th and 191st are one of the symmetry's pairs, and
+    // the set would hold either combination of the two.
+    let wanted = 191;
+    let (dense, sp) = assert_same_lowest(&model, wanted);
+    assert!(sp.solver.reason.contains("slices"), "{}", sp.solver.reason);
+    for (d, s) in dense.modes.iter().zip(&sp.modes) {
+        assert_eq!(d.index, s.index);
+    }
+    // Just above the last mode asked: only copies of it (the mirror's
+    // symmetry pairs modes) may lie between.
+    let checked = sp.solver.sturm_checked_below.expect("certified");
+    let last = dense.modes[wanted - 1].eigenvalue;
+    for m in dense.modes.iter().filter(|m| m.eigenvalue < checked) {
+        assert!(
+            m.index <= wanted || (m.eigenvalue / last - 1.0).abs() < 1e-9,
+            "mode {} at {} rad²/s² lies below the checked {checked}",
+            m.index,
+            m.eigenvalue
+        );
+    }
+    assert!(
+        checked > last && checked < last * (1.0 + 1e-6),
+        "{checked} {last}"
+    );
 }

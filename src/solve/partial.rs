@@ -315,10 +315,16 @@ fn sparse_selected(
                 None => None,
             }
         }
-        // Many lowest modes as a band of as many would be: in slices.
+        // Many lowest modes as a band of as many would be: in slices. Where
+        // no gap parts them (copies of one value from identical parts, more
+        // than a slice holds) one space finds them, as before.
         (Selection::Lowest(_), _) if wanted > lowest_sliced_above(&rigid, n) => {
             match zero_edge()? {
-                Some((lower, start)) => Some(slicer.lowest(lower, wanted, lambda_scale, &start)?),
+                Some((lower, start)) => match slicer.lowest(lower, wanted, lambda_scale, &start) {
+                    Ok(sliced) => Some(sliced),
+                    Err(SolveError::Unconverged { .. }) => None,
+                    Err(e) => return Err(e),
+                },
                 None => None,
             }
         }

@@ -124,11 +124,10 @@ impl Slicer<'_> {
     /// the `below_lo` eigenvalues below it (`lower`, as for
     /// [`Slicer::band`]); the point below which a Sturm count proved none
     /// missing lies just above the last wanted (or just below its copies
-    /// where identical parts repeat it). Its
-    /// last slice's shift lies below every mode it finds, where the lowest
-    /// modes of one space from the same edge crowd together: the
-    /// segmented primary's lowest 200 (within 0.25 %) took 9.2 s in one
-    /// space.
+    /// where identical parts repeat it). Each slice's shift lies just
+    /// below the modes it finds, where one space from the first edge sees
+    /// hundreds of them crowd together: the segmented primary's lowest 200
+    /// (within 0.25 %) took 9.2 s in one space, 3.6 s in six slices.
     pub fn lowest(
         &self,
         lower: (ShiftedFactor, usize),

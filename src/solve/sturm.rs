@@ -254,17 +254,14 @@ mod tests {
     use crate::solve::shifts::guessed_shift;
     use crate::solve::sparse_assembly::assemble_sparse;
 
-    #[test]
-    fn a_value_repeated_by_identical_parts_is_certified_below_its_copies() {
-        // Forty identical tiles on their legs and nothing between them:
-        // each of a tile's eigenvalues forty times or more. The lowest
-        // twelve are copies of one tile's lowest, and the count just below
-        // them proves it without every copy being found.
+    /// `copies` identical tiles on their legs and nothing between them:
+    /// each of a tile's eigenvalues `copies` times or more; with the tile.
+    fn identical_tiles(copies: usize) -> (crate::model::Model, crate::model::Model) {
         let tile = lattice(1, 1, false);
         let mut model = tile.clone();
         model.bodies.clear();
         model.connections.clear();
-        for c in 0..40 {
+        for c in 0..copies {
             let shift = nalgebra::Vector3::new(0.0, c as f64, 0.0);
             let mut body = tile.bodies[0].clone();
             body.name = format!("tile{c}");
@@ -279,6 +276,15 @@ mod tests {
                 model.connections.push(leg);
             }
         }
+        (model, tile)
+    }
+
+    #[test]
+    fn a_value_repeated_by_identical_parts_is_certified_below_its_copies() {
+        // The lowest twelve of forty identical tiles are copies of one
+        // tile's lowest, and the count just below them proves it without
+        // every copy being found.
+        let (model, tile) = identical_tiles(40);
         let lowest = crate::solve::modes::solve(&tile).unwrap().modes[0].eigenvalue;
         let set = solve_selected(&model, Selection::Lowest(12), SolverChoice::Sparse).unwrap();
         assert_eq!(set.modes.len(), 12);
@@ -290,6 +296,21 @@ mod tests {
             below < lowest && below > lowest * (1.0 - 1e-6),
             "{below} {lowest}"
         );
+    }
+
+    #[test]
+    fn more_lowest_copies_of_one_value_than_one_space_is_asked_are_certified_below_them() {
+        // 200 lowest of 240 identical tiles: all copies of one value, more
+        // than one space is asked for, and no gap to cut a slice at.
+        let (model, tile) = identical_tiles(240);
+        let lowest = crate::solve::modes::solve(&tile).unwrap().modes[0].eigenvalue;
+        let set = solve_selected(&model, Selection::Lowest(200), SolverChoice::Sparse).unwrap();
+        assert_eq!(set.modes.len(), 200);
+        for m in &set.modes {
+            assert!((m.eigenvalue / lowest - 1.0).abs() < 1e-10, "{m:?}");
+        }
+        let below = set.solver.sturm_checked_below.expect("certified");
+        assert!(below < lowest * (1.0 + 1e-6), "{below} {lowest}");
     }
 
     #[test]

@@ -27,8 +27,7 @@ use super::shifts::{
     just_below_lowest, near_shift, rigid_guess, split_shift, Guess, Probed, RigidGuess,
 };
 use super::slicing::{
-    factor_at, Slicer, LOWEST_IN_ONE_SPACE_DOF, LOWEST_SLICED_ABOVE_LARGE, SLICED_ABOVE,
-    SLICED_ABOVE_FLOATING,
+    factor_at, Slicer, ONE_SPACE_DOF, SLICED_ABOVE, SLICED_ABOVE_FLOATING, SLICED_ABOVE_LARGE,
 };
 use super::sparse_assembly::{assemble_sparse, norm_one, SparseAssemblyError, SparseSystem};
 use super::sturm::{first_try_cycles, SturmCheck, EARLY_COUNT_MIN_DOF};
@@ -301,8 +300,11 @@ fn sparse_selected(
         }
     };
     let sliced = match (selection, lambda_max) {
+        // A band above modes it leaves out starts at its lower edge: one
+        // space would find every mode below the band too (the lattice's 9
+        // modes in 49–49.47 Hz, above 241: 9.9 s and 1.1 GB in one space).
         (Selection::Band { fmin_hz, .. }, Some(lmax))
-            if wanted.saturating_sub(first_index) > sliced_above(&rigid) =>
+            if first_index > 0 || wanted > sliced_above(&rigid, n) =>
         {
             let edge = if fmin_hz > 0.0 {
                 let lmin = (2.0 * std::f64::consts::PI * fmin_hz).powi(2);
@@ -318,16 +320,14 @@ fn sparse_selected(
         // Many lowest modes as a band of as many would be: in slices. Where
         // no gap parts them (copies of one value from identical parts, more
         // than a slice holds) one space finds them, as before.
-        (Selection::Lowest(_), _) if wanted > lowest_sliced_above(&rigid, n) => {
-            match zero_edge()? {
-                Some((lower, start)) => match slicer.lowest(lower, wanted, lambda_scale, &start) {
-                    Ok(sliced) => Some(sliced),
-                    Err(SolveError::Unconverged { .. }) => None,
-                    Err(e) => return Err(e),
-                },
-                None => None,
-            }
-        }
+        (Selection::Lowest(_), _) if wanted > sliced_above(&rigid, n) => match zero_edge()? {
+            Some((lower, start)) => match slicer.lowest(lower, wanted, lambda_scale, &start) {
+                Ok(sliced) => Some(sliced),
+                Err(SolveError::Unconverged { .. }) => None,
+                Err(e) => return Err(e),
+            },
+            None => None,
+        },
         _ => None,
     };
     let slices = sliced.as_ref().map(|s| s.slices);
@@ -663,22 +663,14 @@ impl OneSpace<'_> {
     }
 }
 
-/// Above how many modes a band is sliced, for a model with these exact
-/// rigid-body modes (none: grounded).
-fn sliced_above(rigid: &[EigenPair]) -> usize {
-    if rigid.is_empty() {
-        SLICED_ABOVE
-    } else {
-        SLICED_ABOVE_FLOATING
-    }
-}
-
-/// Above how many lowest modes a model of `n` coordinates with these
-/// exact rigid-body modes is solved in slices.
-fn lowest_sliced_above(rigid: &[EigenPair], n: usize) -> usize {
-    match rigid.is_empty() && n >= LOWEST_IN_ONE_SPACE_DOF {
-        true => LOWEST_SLICED_ABOVE_LARGE,
-        false => sliced_above(rigid),
+/// Above how many modes from the lowest (a band from 0 Hz, or the lowest
+/// `N`) a model of `n` coordinates with these exact rigid-body modes (none:
+/// grounded) is solved in slices.
+fn sliced_above(rigid: &[EigenPair], n: usize) -> usize {
+    match (rigid.is_empty(), n >= ONE_SPACE_DOF) {
+        (false, _) => SLICED_ABOVE_FLOATING,
+        (true, true) => SLICED_ABOVE_LARGE,
+        (true, false) => SLICED_ABOVE,
     }
 }
 

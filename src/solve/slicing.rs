@@ -33,31 +33,32 @@ use super::SolveError;
 /// Modes solved for in one slice.
 pub const SLICE_MODES: usize = 40;
 
-/// A band of a grounded model with more modes than this is solved in
-/// slices. Below it one Krylov space is faster, if larger in memory: a
+/// A grounded model's lowest modes (its lowest `N`, or a band from 0 Hz)
+/// are solved in slices above this many (a band above modes it leaves out
+/// always is). Below it one Krylov space is faster, if larger in memory: a
 /// 30 × 30 tile lattice (5 400 coordinates) took 0.85 s for 100 modes in
-/// one space against 1.5 s in slices, 200 modes 6.5 against 3.7 s; the
-/// 100 × 100 lattice (60 000) 110 modes 7.9 against 15.2 s, 164 modes
-/// 15.2 against 24.9 s (894 against 540 MB), 241 modes 27.6 against
-/// 41.7 s (1.18 GB against 650 MB); 1 000 tiles, 1 037 modes: 17–21 s in
-/// slices, more than 200 s in one space.
+/// one space against 1.5 s in slices, 200 modes 6.5 against 3.7 s; 1 000
+/// tiles, 1 037 modes: 17–21 s in slices, more than 200 s in one space.
+/// A model of [`ONE_SPACE_DOF`] coordinates or more keeps one space
+/// longer ([`SLICED_ABOVE_LARGE`]).
 pub const SLICED_ABOVE: usize = 4 * SLICE_MODES;
 
-/// The lowest modes of a grounded model of at least
-/// [`LOWEST_IN_ONE_SPACE_DOF`] coordinates are sliced only above this
-/// many (a band as above). There each block solve costs more than the
-/// space's upkeep, and one space wants fewer of them: the 100 × 100 tile
-/// lattice's lowest 200, 300 and 400 took 7.9, 15.8 and 25.5 s in one
-/// space against 12.2, 20.7 and 29.3 s in slices, though in 1.5 to 1.6
-/// times the memory (0.90, 1.19 and 1.54 GB). Smaller models gain from the
-/// slices: the 1 000-tile lattice's lowest 200 took 2.3 s in one space
-/// against 1.6 s, 400 modes 15.0 against 3.4 s; the segmented primary's
-/// lowest 200 (a cluster 0.25 % wide) 9.2 against 3.6 s.
-pub const LOWEST_SLICED_ABOVE_LARGE: usize = 500;
+/// A grounded model of at least [`ONE_SPACE_DOF`] coordinates is sliced
+/// only above this many modes from the lowest (its lowest `N`, or a band
+/// from 0 Hz). There each block solve costs more than the larger space's
+/// upkeep, and one space wants fewer of them: the 100 × 100 tile lattice's
+/// lowest 200, 300 and 400 took 7.9, 15.8 and 25.5 s in one space against
+/// 12.2, 20.7 and 29.3 s in slices, and its band 0–49.47 Hz (250 modes)
+/// 10.5 against 15.7 s, though in 1.4 to 1.6 times the memory (0.90, 1.19,
+/// 1.54 and 1.06 GB). Smaller models gain from the slices: the 1 000-tile
+/// lattice's lowest 200 took 2.3 s in one space against 1.6 s, 400 modes
+/// 15.9 against 3.5 s; the segmented primary's lowest 200 (a cluster
+/// 0.25 % wide) 9.2 against 3.6 s.
+pub const SLICED_ABOVE_LARGE: usize = 500;
 
-/// See [`LOWEST_SLICED_ABOVE_LARGE`]; the order of the 30 × 30 tile
-/// lattices' tables above lies below it, the 100 × 100 lattice's above.
-pub const LOWEST_IN_ONE_SPACE_DOF: usize = 30_000;
+/// See [`SLICED_ABOVE_LARGE`]; the 30 × 30 tile lattices of the table
+/// above lie below this order, the 100 × 100 lattice above.
+pub const ONE_SPACE_DOF: usize = 30_000;
 
 /// The same for a free-floating model. Seen from a shift at zero, its
 /// elastic modes spread over decades and one Krylov space resolves them

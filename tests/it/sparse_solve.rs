@@ -511,3 +511,33 @@ fn many_lowest_modes_over_a_tight_cluster_come_in_slices_and_miss_none() {
         "{checked} {last}"
     );
 }
+
+/// A band above modes it leaves out is solved from its lower edge, not by
+/// one space from the lowest mode up: the modes of the band, numbered by
+/// the count below it, as the dense solve has them.
+#[test]
+fn a_band_above_modes_it_leaves_out_starts_at_its_lower_edge() {
+    let model = mirror_of_soft_ties();
+    let dense = solve(&model).unwrap();
+    // Between two modes from the `a`-th on that stand apart (the mirror's
+    // symmetry pairs many).
+    let between = |a: usize| {
+        let f = |i: usize| dense.modes[i].frequency_hz;
+        let i = (a..).find(|&i| f(i) / f(i - 1) - 1.0 > 1e-6).unwrap();
+        (i, 0.5 * (f(i - 1) + f(i)))
+    };
+    let ((lo, fmin_hz), (hi, fmax_hz)) = (between(300), between(330));
+    let sp = sparse(&model, Selection::Band { fmin_hz, fmax_hz });
+    assert!(sp.solver.reason.contains("slice"), "{}", sp.solver.reason);
+    let inside: Vec<_> = dense
+        .modes
+        .iter()
+        .filter(|m| m.frequency_hz >= fmin_hz && m.frequency_hz <= fmax_hz)
+        .collect();
+    assert_eq!(inside.len(), hi - lo);
+    assert_eq!(sp.modes.len(), inside.len());
+    for (d, s) in inside.iter().zip(&sp.modes) {
+        assert_eq!(d.index, s.index);
+        assert!((d.frequency_hz / s.frequency_hz - 1.0).abs() < 1e-9);
+    }
+}

@@ -313,13 +313,17 @@ fn sparse_selected(
                 zero_edge()?
             };
             match edge {
-                Some((lower, start)) => Some(slicer.band(lower, lmax, &start, wanted)?),
+                Some((lower, start)) => match slicer.band(lower, lmax, &start, wanted) {
+                    Ok(sliced) => Some(sliced),
+                    Err(SolveError::Unconverged { .. }) => None,
+                    Err(e) => return Err(e),
+                },
                 None => None,
             }
         }
         // Many lowest modes as a band of as many would be: in slices. Where
         // no gap parts them (copies of one value from identical parts, more
-        // than a slice holds) one space finds them, as before.
+        // than a slice holds) one space finds them, as before (a band too).
         (Selection::Lowest(_), _) if wanted > sliced_above(&rigid, n) => match zero_edge()? {
             Some((lower, start)) => match slicer.lowest(lower, wanted, lambda_scale, &start) {
                 Ok(sliced) => Some(sliced),

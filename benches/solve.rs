@@ -1,7 +1,8 @@
 //! Solve time (assembly, eigen, energies) for 4, 50 and 500 bodies (dense,
 //! every mode); the lowest 20 modes of lattices of 200, 1 000 and 10 000
-//! bodies (sparse); and a warm re-solve of a 200-body lattice after a
-//! one-connection edit (a slider step). `scripts/eigh_compare.py` and
+//! bodies (sparse); many modes in slices (the lowest 200 of 1 000 tiles,
+//! and a band above modes it leaves out); and a warm re-solve of a 200-body
+//! lattice after a one-connection edit (a slider step). `scripts/eigh_compare.py` and
 //! `scripts/sparse_compare.py` solve the same matrices with scipy. Measured
 //! figures (and the targets not yet reached): docs/models.md, "Measured
 //! figures".
@@ -51,6 +52,31 @@ fn sparse(c: &mut Criterion) {
     group.finish();
 }
 
+/// The lowest 200 modes of a 1 000-tile lattice, and its modes 151 to 170
+/// as a band, both in slices (the test runner's smoke test: 200 tiles).
+fn sliced(c: &mut Criterion) {
+    let mut group = c.benchmark_group("sliced");
+    group.sample_size(10);
+    let (nx, ny) = if measuring() { (40, 25) } else { (20, 10) };
+    let model = lattice(nx, ny, true);
+    let lowest = |k| solve_selected(&model, Selection::Lowest(k), SolverChoice::Sparse);
+    let Ok(modes) = lowest(200) else {
+        return;
+    };
+    let between = |i: usize| 0.5 * (modes.modes[i - 1].frequency_hz + modes.modes[i].frequency_hz);
+    let band = Selection::Band {
+        fmin_hz: between(150),
+        fmax_hz: between(170),
+    };
+    group.bench_function(format!("lowest200_{}_bodies", nx * ny), |b| {
+        b.iter(|| lowest(200).map(|s| s.modes.len()))
+    });
+    group.bench_function(format!("band_above_150_{}_bodies", nx * ny), |b| {
+        b.iter(|| solve_selected(&model, band, SolverChoice::Sparse).map(|s| s.modes.len()))
+    });
+    group.finish();
+}
+
 fn warm(c: &mut Criterion) {
     let mut group = c.benchmark_group("warm_resolve");
     group.sample_size(30);
@@ -88,5 +114,5 @@ fn warm(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, dense, sparse, warm);
+criterion_group!(benches, dense, sparse, sliced, warm);
 criterion_main!(benches);

@@ -6,6 +6,8 @@
 //! `scripts/sparse_compare.py` solve the same matrices with scipy. Measured
 //! figures (and the targets not yet reached): docs/models.md, "Measured
 //! figures".
+// A benchmark or example stops on a broken assumption: that is its test.
+#![allow(clippy::expect_used)]
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use modescope::model::synthetic::{lattice, plate_row};
@@ -60,9 +62,7 @@ fn sliced(c: &mut Criterion) {
     let (nx, ny) = if measuring() { (40, 25) } else { (20, 10) };
     let model = lattice(nx, ny, true);
     let lowest = |k| solve_selected(&model, Selection::Lowest(k), SolverChoice::Sparse);
-    let Ok(modes) = lowest(200) else {
-        return;
-    };
+    let modes = lowest(200).expect("the lowest 200 modes");
     let between = |i: usize| 0.5 * (modes.modes[i - 1].frequency_hz + modes.modes[i].frequency_hz);
     let band = Selection::Band {
         fmin_hz: between(150),

@@ -27,7 +27,8 @@ use super::shifts::{
     just_below_lowest, near_shift, rigid_guess, split_shift, Guess, Probed, RigidGuess,
 };
 use super::slicing::{
-    factor_at, Slicer, ONE_SPACE_DOF, SLICED_ABOVE, SLICED_ABOVE_FLOATING, SLICED_ABOVE_LARGE,
+    factor_at, Sliced, Slicer, ONE_SPACE_DOF, SLICED_ABOVE, SLICED_ABOVE_FLOATING,
+    SLICED_ABOVE_LARGE,
 };
 use super::sparse_assembly::{assemble_sparse, norm_one, SparseAssemblyError, SparseSystem};
 use super::sturm::{first_try_cycles, SturmCheck, EARLY_COUNT_MIN_DOF};
@@ -313,11 +314,7 @@ fn sparse_selected(
                 zero_edge()?
             };
             match edge {
-                Some((lower, start)) => match slicer.band(lower, lmax, &start, wanted) {
-                    Ok(sliced) => Some(sliced),
-                    Err(SolveError::Unconverged { .. }) => None,
-                    Err(e) => return Err(e),
-                },
+                Some((lower, start)) => or_one_space(slicer.band(lower, lmax, &start, wanted))?,
                 None => None,
             }
         }
@@ -325,11 +322,9 @@ fn sparse_selected(
         // no gap parts them (copies of one value from identical parts, more
         // than a slice holds) one space finds them, as before (a band too).
         (Selection::Lowest(_), _) if wanted > sliced_above(&rigid, n) => match zero_edge()? {
-            Some((lower, start)) => match slicer.lowest(lower, wanted, lambda_scale, &start) {
-                Ok(sliced) => Some(sliced),
-                Err(SolveError::Unconverged { .. }) => None,
-                Err(e) => return Err(e),
-            },
+            Some((lower, start)) => {
+                or_one_space(slicer.lowest(lower, wanted, lambda_scale, &start))?
+            }
             None => None,
         },
         _ => None,
@@ -675,6 +670,16 @@ fn sliced_above(rigid: &[EigenPair], n: usize) -> usize {
         (false, _) => SLICED_ABOVE_FLOATING,
         (true, true) => SLICED_ABOVE_LARGE,
         (true, false) => SLICED_ABOVE,
+    }
+}
+
+/// The slices' result, or `None` (one space instead) where they could not
+/// cut or complete a slice.
+fn or_one_space(sliced: Result<Sliced, SolveError>) -> Result<Option<Sliced>, SolveError> {
+    match sliced {
+        Ok(sliced) => Ok(Some(sliced)),
+        Err(SolveError::Unconverged { .. }) => Ok(None),
+        Err(e) => Err(e),
     }
 }
 

@@ -279,19 +279,25 @@ mod tests {
         (model, tile)
     }
 
+    /// The lowest `wanted` of `copies` identical tiles, each a copy of one
+    /// tile's lowest eigenvalue: that eigenvalue and the checked point, rad²/s².
+    fn lowest_copies(copies: usize, wanted: usize) -> (f64, f64) {
+        let (model, tile) = identical_tiles(copies);
+        let lowest = crate::solve::modes::solve(&tile).unwrap().modes[0].eigenvalue;
+        let set = solve_selected(&model, Selection::Lowest(wanted), SolverChoice::Sparse).unwrap();
+        assert_eq!(set.modes.len(), wanted);
+        for m in &set.modes {
+            assert!((m.eigenvalue / lowest - 1.0).abs() < 1e-10, "{m:?}");
+        }
+        (lowest, set.solver.sturm_checked_below.expect("certified"))
+    }
+
     #[test]
     fn a_value_repeated_by_identical_parts_is_certified_below_its_copies() {
         // The lowest twelve of forty identical tiles are copies of one
         // tile's lowest, and the count just below them proves it without
         // every copy being found.
-        let (model, tile) = identical_tiles(40);
-        let lowest = crate::solve::modes::solve(&tile).unwrap().modes[0].eigenvalue;
-        let set = solve_selected(&model, Selection::Lowest(12), SolverChoice::Sparse).unwrap();
-        assert_eq!(set.modes.len(), 12);
-        for m in &set.modes {
-            assert!((m.eigenvalue / lowest - 1.0).abs() < 1e-10, "{m:?}");
-        }
-        let below = set.solver.sturm_checked_below.expect("certified");
+        let (lowest, below) = lowest_copies(40, 12);
         assert!(
             below < lowest && below > lowest * (1.0 - 1e-6),
             "{below} {lowest}"
@@ -302,14 +308,7 @@ mod tests {
     fn more_lowest_copies_of_one_value_than_one_space_is_asked_are_certified_below_them() {
         // 200 lowest of 240 identical tiles: all copies of one value, more
         // than one space is asked for, and no gap to cut a slice at.
-        let (model, tile) = identical_tiles(240);
-        let lowest = crate::solve::modes::solve(&tile).unwrap().modes[0].eigenvalue;
-        let set = solve_selected(&model, Selection::Lowest(200), SolverChoice::Sparse).unwrap();
-        assert_eq!(set.modes.len(), 200);
-        for m in &set.modes {
-            assert!((m.eigenvalue / lowest - 1.0).abs() < 1e-10, "{m:?}");
-        }
-        let below = set.solver.sturm_checked_below.expect("certified");
+        let (lowest, below) = lowest_copies(240, 200);
         assert!(below < lowest * (1.0 + 1e-6), "{below} {lowest}");
     }
 

@@ -23,8 +23,8 @@ use super::lanczos::{EigenPair, LanczosProblem, MAX_CYCLES};
 use super::modes::{describe_modes, ModeEntry, SolverReport};
 use super::shifted::{Pencil, ShiftedFactor};
 use super::shifts::{
-    count, exact_rigid_modes, floating_far_factor, guessed_shift, guessed_shift_from,
-    just_below_lowest, near_shift, rigid_guess, split_shift, Guess, Probed, RigidGuess,
+    count, exact_rigid_modes, guessed_shift, guessed_shift_from, just_below_lowest, near_shift,
+    near_zero_factor, rigid_guess, split_shift, Guess, Probed, RigidGuess,
 };
 use super::slicing::{
     factor_at, Sliced, Slicer, ONE_SPACE_DOF, SLICED_ABOVE, SLICED_ABOVE_FLOATING,
@@ -524,9 +524,9 @@ impl OneSpace<'_> {
         let short = |pairs: &[EigenPair], checked: Option<f64>| {
             pairs.len() < wanted || (wanted > 0 && checked.is_none())
         };
-        if short(&pairs, checked_below) && !self.rigid.is_empty() && op.factor.sigma != self.sigma {
-            // The near-zero shift of a floating model against mechanisms
-            // (motions of zero energy besides the rigid ones, not deflated):
+        if short(&pairs, checked_below) && op.shift.is_none() && op.factor.sigma != self.sigma {
+            // The near-zero shift against mechanisms (motions of zero
+            // energy, besides a floating model's rigid ones, not deflated):
             // their θ = 1/(λ − σ) stand orders above the elastic modes', and
             // rounding swamps those (the optical table set free: nine
             // mechanisms, two elastic modes lost). The far shift, as before.
@@ -620,11 +620,7 @@ impl OneSpace<'_> {
             },
             false => None,
         };
-        let far_factor = if rigid.is_empty() {
-            pencil.factor_llt(symbolic, self.sigma)?
-        } else {
-            floating_far_factor(pencil, symbolic, self.lambda_scale, self.sigma)?
-        };
+        let far_factor = near_zero_factor(pencil, symbolic, self.lambda_scale, self.sigma)?;
         // Seen from far below, the lowest modes of a large assembly of
         // alike parts crowd together (θ = 1/(λ − σ) nearly equal) and
         // Lanczos needs many restarts to tell them apart; from just

@@ -7,7 +7,7 @@
 //! space from far below and places the shift from its Ritz values
 //! (`near_shift`); a warm re-solve keeps the last shift. A floating
 //! model's shift stays below its rigid modes at 0, but near them
-//! (`floating_far_factor`), and those modes are exact (`exact_rigid_modes`).
+//! (`near_zero_factor`), and those modes are exact (`exact_rigid_modes`).
 
 use std::sync::Arc;
 
@@ -93,17 +93,22 @@ pub(super) fn near_shift(
     stay()
 }
 
-/// The far shift of a free-floating model: `−10⁻¹⁰ max Kᵢᵢ/Mᵢᵢ`, much
-/// nearer zero than a grounded model's `−10⁻⁶` (else `sigma`, that one,
-/// if its `LLᵀ` fails). The rigid modes at 0 keep every shift with an
-/// `LLᵀ` below zero, and they are deflated exactly; a soft free structure's
-/// elastic modes can lie far below `10⁻⁶ max Kᵢᵢ/Mᵢᵢ` (a free 100 × 100
-/// plate of tiles: from 0.01 Hz, while that shift is at −(0.36 Hz)²), and
-/// seen from there their `θ = 1/(λ − σ)` crowd as a grounded lattice's do
-/// from far below: 40 block solves instead of 8. At `10⁻¹⁰` the factor's
-/// smallest pivots (the rigid motions') still stand four orders above its
-/// rounding.
-pub(super) fn floating_far_factor(
+/// The far shift of a cold solve that has no near one: `−10⁻¹⁰ max
+/// Kᵢᵢ/Mᵢᵢ`, much nearer zero than `sigma` (`−10⁻⁶` of it; that one if its
+/// `LLᵀ` fails). A soft structure's lowest modes can lie far below `10⁻⁶
+/// max Kᵢᵢ/Mᵢᵢ`, and seen from there their `θ = 1/(λ − σ)` crowd as a
+/// lattice's do from far below:
+/// - a free 100 × 100 plate of tiles has its lowest elastic mode at
+///   0.01 Hz, while that shift is at −(0.36 Hz)²: 40 block solves instead
+///   of 8 (the rigid modes at 0 keep every shift with an `LLᵀ` below zero,
+///   and they are deflated exactly);
+/// - a 100 × 100 plate held at its edge bodies has its lowest 20 within
+///   0.05–0.55 Hz, that shift at −(0.5 Hz)²: 19 block solves instead of 14.
+///
+/// At `10⁻¹⁰` the factor's smallest pivots (rigid motions, or a grounded
+/// model's mechanisms) still stand four orders above its rounding; a solve
+/// that comes short from here is tried again from `sigma`.
+pub(super) fn near_zero_factor(
     pencil: &Pencil,
     symbolic: &Arc<SymbolicCholesky<usize>>,
     lambda_scale: f64,

@@ -541,3 +541,74 @@ fn a_band_above_modes_it_leaves_out_starts_at_its_lower_edge() {
         assert!((d.frequency_hz / s.frequency_hz - 1.0).abs() < 1e-9);
     }
 }
+
+/// The tile lattice standing on legs along its rim only: a plate held at
+/// its edge, whose lowest modes (its drum modes) lie orders of magnitude
+/// below its stiffest coordinate's `K/M`: 14 × 12 tiles, the 20th at
+/// `6.4·10⁻⁶` of the highest eigenvalue, within a few times the distance
+/// of the grounded far shift (`−10⁻⁶ max Kᵢᵢ/Mᵢᵢ`) from zero.
+fn held_at_its_edge(nx: usize, ny: usize) -> Model {
+    let mut model = lattice(nx, ny, true);
+    let on_rim = |b: usize| {
+        let (ix, iy) = (b % nx, b / nx);
+        ix == 0 || iy == 0 || ix == nx - 1 || iy == ny - 1
+    };
+    model
+        .connections
+        .retain(|c| !c.is_grounded() || c.body_a.or(c.body_b).is_some_and(on_rim));
+    for c in model.connections.iter_mut() {
+        if let StiffnessForm::Diagonal { k, .. } = &mut c.stiffness {
+            if k.len() == 6 {
+                k[3..].iter_mut().for_each(|x| *x *= 1e-2);
+            }
+        }
+    }
+    model
+}
+
+#[test]
+fn a_plate_held_at_its_edge_gets_its_lowest_modes_as_the_dense_solve_does() {
+    let model = held_at_its_edge(14, 12);
+    let dense = solve(&model).unwrap();
+    let highest = dense.modes.last().unwrap().eigenvalue;
+    assert!(
+        dense.modes[19].eigenvalue < 1e-5 * highest,
+        "the premise: {} against {highest}",
+        dense.modes[19].eigenvalue
+    );
+    assert_same_lowest(&model, 20);
+}
+
+#[test]
+fn a_held_plate_with_a_tile_free_to_turn_gets_its_mechanisms_and_its_drum_modes() {
+    // One tile hung on a single spring of three translations at its
+    // centre of mass, nothing else: it turns freely, three mechanisms at
+    // 0 Hz in a model that is otherwise held.
+    let mut model = held_at_its_edge(14, 12);
+    let loose = model.bodies.len() / 2;
+    model
+        .connections
+        .retain(|c| c.body_a != Some(loose) && c.body_b != Some(loose));
+    model.connections.push(modescope::model::Connection {
+        name: "hanger".into(),
+        body_a: Some(loose),
+        body_b: None,
+        point: model.bodies[loose].com,
+        role: None,
+        stiffness: StiffnessForm::Diagonal {
+            k: vec![1e5; 3],
+            axes: None,
+        },
+        loss_factor: None,
+    });
+    let (dense, sp) = assert_same_lowest(&model, 20);
+    let zero = |set: &ModeSet| {
+        set.modes
+            .iter()
+            .take(20)
+            .filter(|m| m.frequency_hz < 1e-3)
+            .count()
+    };
+    assert_eq!(zero(&dense), 3);
+    assert_eq!(zero(&sp), 3);
+}

@@ -415,12 +415,20 @@ fn a_local_mode_far_below_the_assembly_is_found_with_the_rest() {
 
 /// A soft free plate: its elastic modes lie below 10⁻⁷ of its highest
 /// eigenvalue, nearer zero than a grounded model's far shift
-/// (`−10⁻⁶ max Kᵢᵢ/Mᵢᵢ`) lies below it; a floating model's far shift is
-/// taken near zero instead, and the lowest modes (six rigid, then the
+/// (`−10⁻⁶ max Kᵢᵢ/Mᵢᵢ`) lies below it; the far shift is taken near zero
+/// instead, and the lowest modes (six rigid, then the
 /// elastic ones) agree with the dense solve.
 #[test]
 fn a_soft_free_plate_gets_its_lowest_elastic_modes_as_the_dense_solve_does() {
     let mut model = lattice(12, 10, true).with_floor(Floor::Free);
+    soften_turning(&mut model);
+    assert_below_of_highest(&model, 6, 1e-7);
+    assert_same_lowest(&model, 18);
+}
+
+/// Every six-entry diagonal connection a hundred times softer in its
+/// rotations.
+fn soften_turning(model: &mut Model) {
     for c in model.connections.iter_mut() {
         if let StiffnessForm::Diagonal { k, .. } = &mut c.stiffness {
             if k.len() == 6 {
@@ -428,14 +436,18 @@ fn a_soft_free_plate_gets_its_lowest_elastic_modes_as_the_dense_solve_does() {
             }
         }
     }
-    let dense = solve(&model).unwrap();
+}
+
+/// The premise of a test: the dense solve's mode `index` (from 0) lies
+/// below `fraction` of its highest eigenvalue.
+fn assert_below_of_highest(model: &Model, index: usize, fraction: f64) {
+    let dense = solve(model).unwrap();
     let highest = dense.modes.last().unwrap().eigenvalue;
     assert!(
-        dense.modes[6].eigenvalue < 1e-7 * highest,
+        dense.modes[index].eigenvalue < fraction * highest,
         "the premise: {} against {highest}",
-        dense.modes[6].eigenvalue
+        dense.modes[index].eigenvalue
     );
-    assert_same_lowest(&model, 18);
 }
 
 /// A small segmented mirror whose segments' ties are a hundred times
@@ -542,8 +554,9 @@ fn a_band_above_modes_it_leaves_out_starts_at_its_lower_edge() {
     }
 }
 
-/// The tile lattice standing on legs along its rim only: a plate held at
-/// its edge, whose lowest modes (its drum modes) lie orders of magnitude
+/// The tile lattice standing on legs along its rim only, its links a
+/// hundred times softer in rotation: a plate held at its edge, whose lowest
+/// modes (its drum modes) lie orders of magnitude
 /// below its stiffest coordinate's `K/M`: 14 × 12 tiles, the 20th at
 /// `6.4·10⁻⁶` of the highest eigenvalue, within a few times the distance
 /// of the grounded far shift (`−10⁻⁶ max Kᵢᵢ/Mᵢᵢ`) from zero.
@@ -556,26 +569,14 @@ fn held_at_its_edge(nx: usize, ny: usize) -> Model {
     model
         .connections
         .retain(|c| !c.is_grounded() || c.body_a.or(c.body_b).is_some_and(on_rim));
-    for c in model.connections.iter_mut() {
-        if let StiffnessForm::Diagonal { k, .. } = &mut c.stiffness {
-            if k.len() == 6 {
-                k[3..].iter_mut().for_each(|x| *x *= 1e-2);
-            }
-        }
-    }
+    soften_turning(&mut model);
     model
 }
 
 #[test]
 fn a_plate_held_at_its_edge_gets_its_lowest_modes_as_the_dense_solve_does() {
     let model = held_at_its_edge(14, 12);
-    let dense = solve(&model).unwrap();
-    let highest = dense.modes.last().unwrap().eigenvalue;
-    assert!(
-        dense.modes[19].eigenvalue < 1e-5 * highest,
-        "the premise: {} against {highest}",
-        dense.modes[19].eigenvalue
-    );
+    assert_below_of_highest(&model, 19, 1e-5);
     assert_same_lowest(&model, 20);
 }
 

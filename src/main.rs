@@ -30,12 +30,12 @@ static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 /// against 0.06 ms for one it still backs; 4 KiB pages come from smaller
 /// free blocks, which it never takes, at about 1.3 ms per 2 MiB. On the
 /// 10 000-tile lattice (440–470 MB touched), `solve --modes 20 --json`
-/// after a few idle seconds took 1.5–2.1 s with huge pages and 0.9–1.2 s
-/// without, in every one of eight interleaved pairs; run after run, huge
+/// after a few idle seconds took 1.5–2.3 s with huge pages and 0.9–1.2 s
+/// without, in every one of six interleaved pairs; run after run, huge
 /// pages took 0.63–0.71 s while the pages they freed were still backed.
-/// Huge pages only while the machine still backs them did not pay: memory
-/// freed as small pages does not come back as backed huge pages, so after
-/// the first slow probe every later run chose small pages as well.
+/// Keeping huge pages only where a probe at start found them quick did
+/// not pay: memory freed as small pages does not come back as backed huge
+/// pages, so after one slow probe every later run chose small pages too.
 fn small_pages_only() {
     #[cfg(target_os = "linux")]
     #[allow(unsafe_code)]

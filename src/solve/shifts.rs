@@ -93,7 +93,7 @@ pub(super) fn near_shift(
     stay()
 }
 
-/// The far shift of a cold solve that has no near one: `−10⁻¹⁰ max
+/// The far shift of a solve that has no near one: `−10⁻¹⁰ max
 /// Kᵢᵢ/Mᵢᵢ`, much nearer zero than `sigma` (`−10⁻⁶` of it; that one if its
 /// `LLᵀ` fails). A soft structure's lowest modes can lie far below `10⁻⁶
 /// max Kᵢᵢ/Mᵢᵢ`, and seen from there their `θ = 1/(λ − σ)` crowd as a

@@ -414,10 +414,9 @@ fn a_local_mode_far_below_the_assembly_is_found_with_the_rest() {
 }
 
 /// A soft free plate: its elastic modes lie below 10⁻⁷ of its highest
-/// eigenvalue, nearer zero than a grounded model's far shift
-/// (`−10⁻⁶ max Kᵢᵢ/Mᵢᵢ`) lies below it; the far shift is taken near zero
-/// instead, and the lowest modes (six rigid, then the
-/// elastic ones) agree with the dense solve.
+/// eigenvalue, nearer zero than `−10⁻⁶ max Kᵢᵢ/Mᵢᵢ` lies below it; the far
+/// shift is taken near zero instead, and the lowest modes (six rigid, then
+/// the elastic ones) agree with the dense solve.
 #[test]
 fn a_soft_free_plate_gets_its_lowest_elastic_modes_as_the_dense_solve_does() {
     let mut model = lattice(12, 10, true).with_floor(Floor::Free);
@@ -555,11 +554,11 @@ fn a_band_above_modes_it_leaves_out_starts_at_its_lower_edge() {
 }
 
 /// The tile lattice standing on legs along its rim only, its links a
-/// hundred times softer in rotation: a plate held at its edge, whose lowest
-/// modes (its drum modes) lie orders of magnitude
-/// below its stiffest coordinate's `K/M`: 14 × 12 tiles, the 20th at
+/// hundred times softer in rotation: a plate held at its edge, whose
+/// lowest modes (its drum modes) lie orders of magnitude below its
+/// stiffest coordinate's `K/M`. For 14 × 12 tiles the 20th lies at
 /// `6.4·10⁻⁶` of the highest eigenvalue, within a few times the distance
-/// of the grounded far shift (`−10⁻⁶ max Kᵢᵢ/Mᵢᵢ`) from zero.
+/// of the old grounded far shift (`−10⁻⁶ max Kᵢᵢ/Mᵢᵢ`) from zero.
 fn held_at_its_edge(nx: usize, ny: usize) -> Model {
     let mut model = lattice(nx, ny, true);
     let on_rim = |b: usize| {
